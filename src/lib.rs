@@ -1,0 +1,21 @@
+//! # fdem — 2-D combined finite–discrete element analysis of coarse granular materials
+//!
+//! One pipeline, data flowing forward:
+//!
+//! ```text
+//! case (TOML) → sample: grading → polygons on ellipses → shrunken Monte-Carlo placement
+//!             → mesh (constrained Delaunay, spade) → inflation by λ
+//!             → model (flat arrays) → solver stages (CST elements, potential contact, friction)
+//!             → output (VTU frames, CSV, summary.json)
+//! ```
+//!
+//! Module dependencies only point upwards in this list: `geom, rng` → `case` → `sample`, `mesh`
+//! → `model` → `fem`, `contact` → `solver` → `output` → `cli`.
+#![forbid(unsafe_code)]
+
+pub mod contact;
+pub mod fem;
+pub mod geom;
+pub mod mesh;
+pub mod rng;
+pub mod sample;

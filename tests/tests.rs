@@ -1,0 +1,1 @@
+//! Integration tests: one binary (`autotests = false`) that runs the real `fdem` executable.
