@@ -1,1 +1,65 @@
-//! placeholder
+//! Sample generation (method.md §1–4, eqs. 1–21 of the paper).
+//!
+//! The pipeline, all pure functions:
+//!
+//! 1. [`grading`] — a grading curve or a list of size classes → size classes with area fractions
+//!    `w_i`, coarsest first, fines below `d_min_cut` removed and redistributed; the solid area of
+//!    class `i` is `V_i = w_i (1 − n) W H` (eqs. 1–3).
+//! 2. [`polygon_gen`] — convex polygons with vertices on random ellipses (eqs. 4–12), drawn class
+//!    by class until every class's area budget is met.
+//! 3. [`placement`] — the circumscribed circles, shrunk by `ω`, are placed one by one at uniform
+//!    random positions without overlap (shrunken Monte-Carlo placement, eq. 13).
+//! 4. [`inflate`] — porosity `n0` of the shrunken sample (eq. 14), inflation factor
+//!    `λ = √((1 − n)/(1 − n0))` (eq. 20) and scaling `x' = x_O + λ (x − x_O)` (eq. 21).
+
+pub mod grading;
+pub mod inflate;
+pub mod placement;
+pub mod polygon_gen;
+
+#[cfg(test)]
+mod tests {
+    use super::grading::SizeClass;
+    use super::placement::{check_disjoint, place};
+    use super::polygon_gen::{draw_particles, ShapeParams};
+    use crate::rng::SeedTree;
+    use std::time::Instant;
+
+    /// Timing of draw_particles + place for the paper-like grading; run with
+    /// `cargo test --release --lib sample::tests::timing -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn timing() {
+        let c = |d_min, d_max, fraction| SizeClass {
+            d_min,
+            d_max,
+            fraction,
+        };
+        let classes = [
+            c(0.04, 0.06, 0.35),
+            c(0.02, 0.04, 0.35),
+            c(0.005, 0.02, 0.30),
+        ];
+        let shape = ShapeParams {
+            sides: (5, 10),
+            min_ellipticity: 0.5,
+            angle_jitter: 0.5,
+        };
+        for &(w, h) in &[(0.30, 0.60), (1.6, 3.2)] {
+            let tree = SeedTree::new(2015);
+            let t0 = Instant::now();
+            let ps = draw_particles(&classes, 0.85 * w * h, &shape, &tree);
+            let t1 = Instant::now();
+            let radii: Vec<f64> = ps.iter().map(|p| 0.2 * p.a).collect();
+            let centres = place(&radii, w, h, 100_000, &tree).unwrap();
+            let t2 = Instant::now();
+            check_disjoint(&centres, &radii, w, h).unwrap();
+            println!(
+                "{w} m x {h} m: {} particles; draw {:.2} ms, place {:.2} ms",
+                ps.len(),
+                (t1 - t0).as_secs_f64() * 1e3,
+                (t2 - t1).as_secs_f64() * 1e3
+            );
+        }
+    }
+}
