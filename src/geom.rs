@@ -65,6 +65,12 @@ pub fn tri_area(a: Vec2, b: Vec2, c: Vec2) -> f64 {
     0.5 * cross(sub(b, a), sub(c, a))
 }
 
+/// Smallest altitude of the triangle (a, b, c): twice its area over its longest edge.
+pub fn min_altitude(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+    let l = dist(a, b).max(dist(b, c)).max(dist(c, a));
+    2.0 * tri_area(a, b, c).abs() / l
+}
+
 /// Robust orientation of (a, b, c): > 0 counter-clockwise, < 0 clockwise, 0 collinear
 /// (Shewchuk's adaptive predicate via spade's re-export of `robust`).
 pub fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {

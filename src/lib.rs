@@ -15,7 +15,15 @@
 
 pub mod contact;
 pub mod fem;
+pub mod app;
+pub mod case;
+pub mod cli;
+pub mod error;
 pub mod geom;
+pub mod output;
 pub mod mesh;
 pub mod rng;
+pub mod run;
+pub mod scene;
+pub mod verify;
 pub mod sample;

@@ -1,1 +1,6 @@
 //! Integration tests: one binary (`autotests = false`) that runs the real `fdem` executable.
+
+mod util;
+
+mod bad_input;
+mod generate;

@@ -1,0 +1,204 @@
+//! The validated case: SI units, radians, resolved paths and defaults filled in.
+//!
+//! [`load`] is the only way in: it reads the file ([`load::load_raw`]), applies `--set`, and
+//! validates ([`validate::validate`]); everything after it may trust the values. Defaults are
+//! documented on each field and in the README.
+
+pub mod load;
+pub mod raw;
+pub mod validate;
+
+use crate::geom::Vec2;
+use std::path::{Path, PathBuf};
+
+pub use load::Source;
+
+/// Reads, overrides and validates a case file.
+pub fn load(path: &Path, sets: &[String]) -> Result<Case, crate::error::CaseError> {
+    let (src, raw) = load::load_raw(path, sets)?;
+    validate::validate(src, raw)
+}
+
+#[derive(Debug, Clone)]
+pub struct Case {
+    pub source: Source,
+    pub run: RunSpec,
+    /// Materials in name order.
+    pub materials: Vec<Material>,
+    pub contact: ContactSpec,
+    pub sample: Option<SampleSpec>,
+    pub mesh: MeshSpec,
+    pub bodies: Vec<BodySpec>,
+    pub fracture: Option<FractureSpec>,
+    pub solver: SolverSpec,
+    pub stages: Vec<Stage>,
+    pub output: OutputSpec,
+}
+
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Default: the case file's stem.
+    pub name: String,
+    /// Default: 1.
+    pub seed: u64,
+    /// Resolved against the case file's folder. Default: `out/<name>`.
+    pub output: PathBuf,
+    /// 0 = all cores (default).
+    pub threads: usize,
+}
+
+#[derive(Debug, Clone)]
+pub struct Material {
+    pub name: String,
+    /// kg/m³ (default 2180)
+    pub density: f64,
+    /// Pa (default 20e9)
+    pub young: f64,
+    /// default 0.2
+    pub poisson: f64,
+    /// viscous coefficient η of σ = ηD, Pa·s (default 4078)
+    pub damping: f64,
+}
+
+impl Material {
+    /// Plane-strain Lamé constants (λ, μ).
+    pub fn lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.young, self.poisson);
+        (e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)))
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct ContactSpec {
+    /// radians (file: degrees, default 45)
+    pub friction_angle: f64,
+    /// Pa (default 20e9)
+    pub normal_penalty: f64,
+    /// Pa (default 10e9)
+    pub tangential_penalty: f64,
+}
+
+/// A size class: diameters in m, area fraction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GradingClass {
+    pub d: [f64; 2],
+    pub fraction: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct SampleSpec {
+    pub material: usize,
+    pub width: f64,
+    pub height: f64,
+    pub porosity: f64,
+    pub sides: (u32, u32),
+    pub min_ellipticity: f64,
+    pub angle_jitter: f64,
+    pub shrink: f64,
+    pub max_trials: u64,
+    /// As given (classes, or a curve turned into classes), before `d_min_cut`.
+    pub grading: Vec<GradingClass>,
+    /// Fines below this diameter are removed and their area given to the other classes (default 0).
+    pub d_min_cut: f64,
+    pub wall_thickness: f64,
+    /// Generate the container walls (default true).
+    pub walls: bool,
+}
+
+#[derive(Debug, Clone)]
+pub struct MeshSpec {
+    /// Target triangle edge as a fraction of a particle's diameter (default 0.25).
+    pub element_size: f64,
+    /// Degrees (default 25).
+    pub min_angle: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    Free,
+    Fixed,
+    /// All nodes move with this velocity.
+    Velocity(Vec2),
+}
+
+#[derive(Debug, Clone)]
+pub struct BodySpec {
+    pub name: String,
+    pub material: usize,
+    /// Counter-clockwise, simple.
+    pub polygon: Vec<Vec2>,
+    pub velocity: Vec2,
+    pub motion: Motion,
+    /// Absolute target edge (m); default: `mesh.element_size` × the body's diameter.
+    pub element_size: Option<f64>,
+}
+
+#[derive(Debug, Clone)]
+pub struct FractureSpec {
+    pub tensile_strength: f64,
+    pub cohesion: f64,
+    /// radians
+    pub internal_friction_angle: f64,
+    pub fracture_energy_i: f64,
+    pub fracture_energy_ii: f64,
+    /// Pa; default 10 × the largest Young's modulus.
+    pub joint_penalty: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStep {
+    Auto,
+    Fixed(f64),
+}
+
+#[derive(Debug, Clone)]
+pub struct SolverSpec {
+    pub time_step: TimeStep,
+    pub safety: f64,
+    pub check_every: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum StageKind {
+    Settle { until_max_overlap: f64 },
+    Relax { until_kinetic_ratio: f64 },
+    Compress { platen_velocity: f64, until_strain: f64 },
+    Dynamic { duration: Option<f64> },
+}
+
+impl StageKind {
+    pub fn word(&self) -> &'static str {
+        match self {
+            StageKind::Settle { .. } => "settle",
+            StageKind::Relax { .. } => "relax",
+            StageKind::Compress { .. } => "compress",
+            StageKind::Dynamic { .. } => "dynamic",
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Stage {
+    pub name: String,
+    pub kind: StageKind,
+    pub gravity: Vec2,
+    pub velocity_reset_every: u64,
+    pub max_steps: u64,
+    pub record_every: u64,
+    /// Per-body motion overrides (body name, motion), in name order.
+    pub motion: Vec<(String, Motion)>,
+}
+
+#[derive(Debug, Clone)]
+pub struct OutputSpec {
+    pub frame_every: f64,
+    pub fields: Vec<String>,
+    pub body_history: Vec<String>,
+    pub energy_every: u64,
+    pub checkpoint_every: u64,
+}
+
+/// The output fields a user may ask for.
+pub const FIELDS: [&str; 6] = ["stress", "principal", "velocity", "displacement", "particle", "broken"];
+/// Names of the container walls; the compress stage needs all four.
+pub const WALLS: [&str; 4] = ["bottom", "left", "right", "top"];

@@ -1,0 +1,251 @@
+//! Case → scene: the generated sample (grading → polygons → placement → mesh → inflation, eqs.
+//! 1–21), the container walls and the explicit `[[body]]` polygons, each meshed, in a fixed order.
+//! Everything here is a pure function of the case and its seed; meshing runs in parallel but
+//! collects in particle order, so the thread count never shows in the result.
+
+use crate::case::{BodySpec, Case, Motion, SampleSpec, WALLS};
+use crate::error::CaseError;
+use crate::geom::{self, Vec2};
+use crate::mesh::{mesh_polygon, TriMesh};
+use crate::rng::SeedTree;
+use crate::sample::{grading, inflate, placement, polygon_gen};
+use rayon::prelude::*;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BodyKind {
+    /// A generated particle of the given size class.
+    Particle { class: u32 },
+    /// A container wall (generated, or an explicit body named bottom/left/right/top).
+    Wall,
+    /// Any other explicit body.
+    Body,
+}
+
+#[derive(Debug, Clone)]
+pub struct SceneBody {
+    pub name: String,
+    /// Cell data `particle`: particles 0.., other bodies after them, walls −1 … −4.
+    pub id: i32,
+    pub kind: BodyKind,
+    pub material: usize,
+    pub motion: Motion,
+    pub velocity: Vec2,
+    /// Circle centre (particles) or polygon centroid.
+    pub centre: Vec2,
+    /// Current geometry: inflated for particles.
+    pub mesh: TriMesh,
+    /// Particles only: node positions before inflation (the shrunken sample).
+    pub shrunk: Option<Vec<Vec2>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct ClassReport {
+    pub d: [f64; 2],
+    pub fraction_target: f64,
+    pub fraction_achieved: f64,
+    pub count: usize,
+}
+
+#[derive(Debug, Clone)]
+pub struct SampleReport {
+    pub porosity_target: f64,
+    /// From the inflated meshes' area.
+    pub porosity_achieved: f64,
+    pub n0: f64,
+    pub lambda: f64,
+    pub omega: f64,
+    pub classes: Vec<ClassReport>,
+    pub particles: usize,
+}
+
+#[derive(Debug, Clone, Default)]
+pub struct Scene {
+    pub bodies: Vec<SceneBody>,
+    pub sample: Option<SampleReport>,
+}
+
+impl Scene {
+    pub fn triangles(&self) -> usize {
+        self.bodies.iter().map(|b| b.mesh.tris.len()).sum()
+    }
+    pub fn nodes(&self) -> usize {
+        self.bodies.iter().map(|b| b.mesh.nodes.len()).sum()
+    }
+}
+
+/// Largest distance between two vertices: the body's "diameter".
+pub fn diameter(poly: &[Vec2]) -> f64 {
+    let mut d: f64 = 0.0;
+    for (i, a) in poly.iter().enumerate() {
+        for b in &poly[i + 1..] {
+            d = d.max(geom::dist(*a, *b));
+        }
+    }
+    d
+}
+
+/// The shape parameters of the sample.
+pub fn shape_params(s: &SampleSpec) -> polygon_gen::ShapeParams {
+    polygon_gen::ShapeParams { sides: s.sides, min_ellipticity: s.min_ellipticity, angle_jitter: s.angle_jitter }
+}
+
+/// Size classes after the fines cut, coarsest first.
+pub fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
+    let raw: Vec<grading::SizeClass> = s
+        .grading
+        .iter()
+        .map(|g| grading::SizeClass { d_min: g.d[0], d_max: g.d[1], fraction: g.fraction })
+        .collect();
+    grading::prepare_classes(&raw, s.d_min_cut)
+}
+
+/// The particles of the sample drawn from the grading, at full size, not yet placed.
+pub fn draw(case: &Case, s: &SampleSpec) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
+    let cls = classes(s);
+    let solid = (1.0 - s.porosity) * s.width * s.height;
+    let parts = polygon_gen::draw_particles(&cls, solid, &shape_params(s), &SeedTree::new(case.run.seed));
+    (cls, parts)
+}
+
+fn mesh_error(case: &Case, key: &str, what: &str, e: crate::mesh::MeshError) -> CaseError {
+    case.source.error(key, format!("cannot mesh {what}: {e:?}"))
+}
+
+/// Meshes every particle's full-size local polygon (edge = element_size × its diameter 2a).
+pub fn mesh_particles(case: &Case, parts: &[polygon_gen::Particle]) -> Result<Vec<TriMesh>, CaseError> {
+    let (es, ma) = (case.mesh.element_size, case.mesh.min_angle);
+    parts
+        .par_iter()
+        .map(|p| mesh_polygon(&p.local, es * 2.0 * p.a, ma))
+        .collect::<Vec<_>>()
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| r.map_err(|e| mesh_error(case, "mesh.element_size", &format!("particle {i}"), e)))
+        .collect()
+}
+
+fn wall_polygons(s: &SampleSpec) -> [Vec<Vec2>; 4] {
+    let (w, h, t) = (s.width, s.height, s.wall_thickness);
+    let rect = |x0: f64, y0: f64, x1: f64, y1: f64| vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+    [
+        rect(-t, -t, w + t, 0.0),  // bottom
+        rect(-t, 0.0, 0.0, h),     // left
+        rect(w, 0.0, w + t, h),    // right
+        rect(-t, h, w + t, h + t), // top
+    ]
+}
+
+fn wall_id(name: &str) -> Option<i32> {
+    WALLS.iter().position(|w| *w == name).map(|i| -(i as i32) - 1)
+}
+
+/// Builds the whole scene of a case.
+pub fn build(case: &Case) -> Result<Scene, CaseError> {
+    let mut scene = Scene::default();
+    if let Some(s) = &case.sample {
+        let (cls, parts) = draw(case, s);
+        let omega = s.shrink;
+        let radii: Vec<f64> = parts.iter().map(|p| p.a * omega).collect();
+        let tree = SeedTree::new(case.run.seed);
+        let centres = placement::place(&radii, s.width, s.height, s.max_trials, &tree).map_err(|f| {
+            let p = &parts[f.index];
+            let c = &cls[p.class as usize];
+            case.source.error(
+                "sample.shrink",
+                format!(
+                    "could not place particle {} (class d = [{}, {}] m, shrunken radius {:.4} m) after {} trials; use a smaller sample.shrink, a larger sample.box or a larger sample.max_trials",
+                    f.index, c.d_min, c.d_max, radii[f.index], f.trials
+                ),
+            )
+        })?;
+        let meshes = mesh_particles(case, &parts)?;
+        // eq. 14: porosity of the shrunken sample; eq. 20: the inflation factor
+        let shrunk_area: f64 = parts.iter().map(|p| p.area * omega * omega).sum();
+        let box_area = s.width * s.height;
+        let n0 = inflate::porosity(shrunk_area, box_area);
+        let lambda = inflate::inflation_factor(s.porosity, n0);
+        let mut class_area = vec![0.0; cls.len()];
+        let mut class_count = vec![0usize; cls.len()];
+        let mut solid = 0.0;
+        for (i, (p, m)) in parts.iter().zip(meshes).enumerate() {
+            let c = centres[i];
+            let shrunk: Vec<Vec2> = m.nodes.iter().map(|q| [c[0] + omega * q[0], c[1] + omega * q[1]]).collect();
+            let mut inflated = shrunk.clone();
+            inflate::scale_about(&mut inflated, c, lambda); // eq. 21
+            let mesh = TriMesh { nodes: inflated, tris: m.tris };
+            let a = mesh.area();
+            solid += a;
+            class_area[p.class as usize] += a;
+            class_count[p.class as usize] += 1;
+            scene.bodies.push(SceneBody {
+                name: format!("p{i}"),
+                id: i as i32,
+                kind: BodyKind::Particle { class: p.class },
+                material: s.material,
+                motion: Motion::Free,
+                velocity: [0.0, 0.0],
+                centre: c,
+                mesh,
+                shrunk: Some(shrunk),
+            });
+        }
+        scene.sample = Some(SampleReport {
+            porosity_target: s.porosity,
+            porosity_achieved: 1.0 - solid / box_area,
+            n0,
+            lambda,
+            omega,
+            classes: cls
+                .iter()
+                .enumerate()
+                .map(|(i, c)| ClassReport {
+                    d: [c.d_min, c.d_max],
+                    fraction_target: c.fraction,
+                    fraction_achieved: if solid > 0.0 { class_area[i] / solid } else { 0.0 },
+                    count: class_count[i],
+                })
+                .collect(),
+            particles: parts.len(),
+        });
+        if s.walls {
+            for (name, poly) in WALLS.iter().zip(wall_polygons(s)) {
+                let mesh = mesh_polygon(&poly, s.wall_thickness, case.mesh.min_angle)
+                    .map_err(|e| mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e))?;
+                scene.bodies.push(SceneBody {
+                    name: name.to_string(),
+                    id: wall_id(name).unwrap(),
+                    kind: BodyKind::Wall,
+                    material: s.material,
+                    motion: Motion::Fixed,
+                    velocity: [0.0, 0.0],
+                    centre: geom::centroid(&poly),
+                    mesh,
+                    shrunk: None,
+                });
+            }
+        }
+    }
+    let first_body_id = scene.sample.as_ref().map_or(0, |s| s.particles) as i32;
+    for (j, b) in case.bodies.iter().enumerate() {
+        scene.bodies.push(build_body(case, b, first_body_id + j as i32)?);
+    }
+    Ok(scene)
+}
+
+fn build_body(case: &Case, b: &BodySpec, id: i32) -> Result<SceneBody, CaseError> {
+    let size = b.element_size.unwrap_or(case.mesh.element_size * diameter(&b.polygon));
+    let mesh = mesh_polygon(&b.polygon, size, case.mesh.min_angle)
+        .map_err(|e| mesh_error(case, &format!("body.{}.polygon", b.name), &format!("body {}", b.name), e))?;
+    let wall = wall_id(&b.name);
+    Ok(SceneBody {
+        name: b.name.clone(),
+        id: wall.unwrap_or(id),
+        kind: if wall.is_some() { BodyKind::Wall } else { BodyKind::Body },
+        material: b.material,
+        motion: b.motion,
+        velocity: b.velocity,
+        centre: geom::centroid(&b.polygon),
+        mesh,
+        shrunk: None,
+    })
+}

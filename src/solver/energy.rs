@@ -1,0 +1,63 @@
+//! Energy terms for `energy.csv` (J per m of thickness). Sums run serially in a fixed order.
+//!
+//! Balance: kinetic + strain + contact + dissipated − work = constant (the initial total), where
+//! contact is the normal potential $p_n∫_Ω(φ_a+φ_b)\,dA$ of every overlap plus the elastic energy
+//! stored in the tangential springs.
+
+use super::Solver;
+use crate::contact::potential;
+use crate::fem::element;
+
+/// ½ Σ m v² over the free nodes.
+pub fn kinetic(s: &Solver) -> f64 {
+    let m = &s.model;
+    s.free_nodes
+        .iter()
+        .map(|&n| {
+            let (v, mass) = (m.v[n as usize], m.mass[n as usize]);
+            0.5 * mass * (v[0] * v[0] + v[1] * v[1])
+        })
+        .sum()
+}
+
+/// Σ A₀ψ over the free bodies' triangles.
+pub fn strain(s: &Solver) -> f64 {
+    let m = &s.model;
+    s.active_tris
+        .iter()
+        .map(|&t| {
+            let t = t as usize;
+            let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+            element::strain_energy(&m.tri_x(t), &m.inv_x0[t], m.a0[t], mat.lame)
+        })
+        .sum()
+}
+
+/// Normal contact potential of every candidate pair, plus the tangential springs' energy of the
+/// last step.
+pub fn contact(s: &Solver) -> f64 {
+    let m = &s.model;
+    let normal: f64 = s.pairs.iter().map(|p| potential::pair_energy(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize), s.law.pn)).sum();
+    let tangential: f64 = s.pair_out.iter().map(|r| r.out.tangential_energy).sum();
+    normal + tangential
+}
+
+/// One row of energy.csv.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EnergyRow {
+    pub kinetic: f64,
+    pub strain: f64,
+    pub contact: f64,
+    pub work: f64,
+    pub dissipated: f64,
+}
+
+impl EnergyRow {
+    pub fn of(s: &Solver) -> EnergyRow {
+        EnergyRow { kinetic: kinetic(s), strain: strain(s), contact: contact(s), work: s.ledger.work, dissipated: s.ledger.dissipated }
+    }
+    /// kinetic + strain + contact + dissipated − work
+    pub fn balance(&self) -> f64 {
+        self.kinetic + self.strain + self.contact + self.dissipated - self.work
+    }
+}

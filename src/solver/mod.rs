@@ -1,0 +1,179 @@
+//! The explicit FEM/DEM solver: one [`Solver::step`] runs the phases in order
+//!
+//! ```text
+//! clear forces → internal forces (CST, free bodies only) → contact detection when the
+//! accumulated travel exceeds the buffer → contact forces (both orderings, friction)
+//! → integrate (central difference; prescribed velocities for kinematic bodies)
+//! ```
+//!
+//! Central difference in velocity–position form (theory §5.1):
+//! $v_{n+1} = v_n + Δt\,(f_n/m + g)$, $x_{n+1} = x_n + Δt\,v_{n+1}$.
+//!
+//! Determinism: every parallel loop writes per item (element, pair, node) into its own slot and
+//! the slots are summed serially in a fixed order, so the results are byte-identical for any
+//! thread count.
+
+pub mod energy;
+pub mod step;
+pub mod timestep;
+
+use crate::case::Motion;
+use crate::contact::potential::ContactLaw;
+use crate::geom::Vec2;
+use crate::model::Model;
+use std::time::Duration;
+
+/// A candidate contact pair and its friction history (slip per ordering and contactor edge).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    pub a: u32,
+    pub b: u32,
+    pub slip: [f64; 6],
+}
+
+/// Wall-clock time per phase.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Timers {
+    pub element: Duration,
+    pub detection: Duration,
+    pub contact: Duration,
+    pub integration: Duration,
+}
+
+impl Timers {
+    pub fn total(&self) -> Duration {
+        self.element + self.detection + self.contact + self.integration
+    }
+}
+
+/// Accumulated energy terms (J per m of thickness).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyLedger {
+    /// Work of gravity and of the kinematic bodies on the rest.
+    pub work: f64,
+    /// Viscous damping, friction, and kinetic energy removed by velocity resets.
+    pub dissipated: f64,
+}
+
+/// Settings of the current stage that the step needs.
+#[derive(Debug, Clone, Copy)]
+pub struct StepSettings {
+    pub dt: f64,
+    pub gravity: Vec2,
+    /// Accumulate viscous dissipation and work every step (needed for energy.csv).
+    pub track_energy: bool,
+}
+
+pub struct Solver {
+    pub model: Model,
+    pub law: ContactLaw,
+    /// Current motion of each body (the stage's overrides applied).
+    pub motion: Vec<Motion>,
+    /// `kinematic[body]`: motion prescribed (fixed or velocity): no internal forces, no integration.
+    pub kinematic: Vec<bool>,
+    /// Triangles whose internal forces are computed (those of free bodies), ascending.
+    pub active_tris: Vec<u32>,
+    /// Nodes integrated by Newton's law (of free bodies), ascending.
+    pub free_nodes: Vec<u32>,
+    pub pairs: Vec<Pair>,
+    /// Detection buffer (m) and the travel accumulated since the last detection.
+    pub buffer: f64,
+    pub travel: f64,
+    pub detections: u64,
+    pub time: f64,
+    pub step_count: u64,
+    pub ledger: EnergyLedger,
+    pub timers: Timers,
+    /// Deepest penetration seen in the last step (m) and its pair.
+    pub max_depth: f64,
+    pub max_depth_pair: Option<(u32, u32)>,
+    /// First inverted element of the last step, if any.
+    pub inverted: Option<(u32, f64)>,
+    // scratch buffers
+    pub(crate) elem_f: Vec<[Vec2; 3]>,
+    pub(crate) elem_p: Vec<f64>,
+    pub(crate) pair_out: Vec<step::PairResult>,
+}
+
+impl Solver {
+    pub fn new(model: Model, law: ContactLaw) -> Solver {
+        let motion: Vec<Motion> = model.bodies.iter().map(|b| b.motion).collect();
+        let h_min = model
+            .surface
+            .iter()
+            .map(|&t| {
+                let x = model.tri_x(t as usize);
+                crate::geom::min_altitude(x[0], x[1], x[2])
+            })
+            .fold(f64::INFINITY, f64::min);
+        let mut s = Solver {
+            model,
+            law,
+            motion,
+            kinematic: Vec::new(),
+            active_tris: Vec::new(),
+            free_nodes: Vec::new(),
+            pairs: Vec::new(),
+            buffer: if h_min.is_finite() { 0.2 * h_min } else { 0.0 },
+            travel: f64::INFINITY,
+            detections: 0,
+            time: 0.0,
+            step_count: 0,
+            ledger: EnergyLedger::default(),
+            timers: Timers::default(),
+            max_depth: 0.0,
+            max_depth_pair: None,
+            inverted: None,
+            elem_f: Vec::new(),
+            elem_p: Vec::new(),
+            pair_out: Vec::new(),
+        };
+        s.set_motion(s.motion.clone());
+        s
+    }
+
+    /// Sets every body's motion and rebuilds the lists that depend on it; forces re-detection.
+    pub fn set_motion(&mut self, motion: Vec<Motion>) {
+        let m = &self.model;
+        self.kinematic = motion.iter().map(|mo| *mo != Motion::Free).collect();
+        self.active_tris = (0..m.tri.len() as u32).filter(|&t| !self.kinematic[m.tri_body[t as usize] as usize]).collect();
+        self.free_nodes = (0..m.x.len() as u32).filter(|&n| !self.kinematic[m.node_body[n as usize] as usize]).collect();
+        for (b, mo) in motion.iter().enumerate() {
+            let r = m.bodies[b].nodes.clone();
+            match mo {
+                Motion::Fixed => self.model.v[r.start as usize..r.end as usize].fill([0.0, 0.0]),
+                Motion::Velocity(v) => self.model.v[r.start as usize..r.end as usize].fill(*v),
+                Motion::Free => {}
+            }
+        }
+        self.motion = motion;
+        self.travel = f64::INFINITY;
+    }
+
+    /// Zeroes the velocity of every free node; the kinetic energy removed counts as dissipated.
+    pub fn reset_velocities(&mut self) {
+        let ke = energy::kinetic(self);
+        self.ledger.dissipated += ke;
+        for &n in &self.free_nodes {
+            self.model.v[n as usize] = [0.0, 0.0];
+        }
+    }
+
+    /// Total contact force that other bodies exert on each body (N per m): the sum of the nodal
+    /// forces of the last step over the body's nodes (internal forces sum to zero over a body).
+    pub fn body_forces(&self) -> Vec<Vec2> {
+        self.model
+            .bodies
+            .iter()
+            .map(|b| {
+                let mut s = [0.0, 0.0];
+                for n in b.nodes.clone() {
+                    let f = self.model.f[n as usize];
+                    s[0] += f[0];
+                    s[1] += f[1];
+                }
+                s
+            })
+            .collect()
+    }
+}

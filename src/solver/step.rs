@@ -1,0 +1,200 @@
+//! One explicit time step, phase by phase (see the module docs of [`crate::solver`]).
+
+use super::{Pair, Solver, StepSettings};
+use crate::contact::broad;
+use crate::contact::potential::{self, PairOutcome};
+use crate::fem::element;
+use crate::geom::Vec2;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Fixed work sizes of the parallel loops (never derived from the thread count).
+const ELEM_CHUNK: usize = 2048;
+const PAIR_CHUNK: usize = 1024;
+const NODE_CHUNK: usize = 4096;
+
+/// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairResult {
+    pub fa: [Vec2; 3],
+    pub fb: [Vec2; 3],
+    pub out: PairOutcome,
+}
+
+#[inline]
+fn acc(f: &mut Vec2, g: Vec2) {
+    f[0] += g[0];
+    f[1] += g[1];
+}
+
+impl Solver {
+    /// Advances the model by one step. Errors are left in `self.inverted` (checked by the caller).
+    pub fn step(&mut self, s: &StepSettings) {
+        let t0 = Instant::now();
+        self.model.f.fill([0.0, 0.0]);
+        self.internal_forces(s);
+        let t1 = Instant::now();
+        if self.travel >= self.buffer {
+            self.detect();
+        }
+        let t2 = Instant::now();
+        self.contact_forces(s);
+        let t3 = Instant::now();
+        self.integrate(s);
+        let t4 = Instant::now();
+        self.timers.element += t1 - t0;
+        self.timers.detection += t2 - t1;
+        self.timers.contact += t3 - t2;
+        self.timers.integration += t4 - t3;
+        self.time += s.dt;
+        self.step_count += 1;
+    }
+
+    /// CST internal forces (theory §1) of the free bodies' triangles; viscous dissipation.
+    fn internal_forces(&mut self, s: &StepSettings) {
+        let m = &self.model;
+        let n = self.active_tris.len();
+        self.elem_f.resize(n, [[0.0; 2]; 3]);
+        self.elem_p.resize(n, 0.0);
+        let track = s.track_energy;
+        let firsts: Vec<Option<(u32, f64)>> = self
+            .active_tris
+            .par_chunks(ELEM_CHUNK)
+            .zip(self.elem_f.par_chunks_mut(ELEM_CHUNK))
+            .zip(self.elem_p.par_chunks_mut(ELEM_CHUNK))
+            .map(|((ts, fs), ps)| {
+                let mut first = None;
+                for (k, (&t, f)) in ts.iter().zip(fs.iter_mut()).enumerate() {
+                    let t = t as usize;
+                    let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+                    let (x, v) = (m.tri_x(t), m.tri_v(t));
+                    match element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta) {
+                        Ok(g) => *f = g,
+                        Err(e) => {
+                            *f = [[0.0; 2]; 3];
+                            if first.is_none() {
+                                first = Some((t as u32, e.jacobian));
+                            }
+                        }
+                    }
+                    if track && mat.eta > 0.0 {
+                        ps[k] = element::viscous_power(&x, &v, &m.inv_x0[t], m.a0[t], mat.eta);
+                    }
+                }
+                first
+            })
+            .collect();
+        self.inverted = firsts.into_iter().flatten().next();
+        let (f, tri) = (&mut self.model.f, &self.model.tri);
+        for (&t, g) in self.active_tris.iter().zip(&self.elem_f) {
+            let nodes = tri[t as usize];
+            for k in 0..3 {
+                acc(&mut f[nodes[k] as usize], g[k]);
+            }
+        }
+        if track {
+            let p: f64 = self.elem_p.iter().sum();
+            self.ledger.dissipated += p * s.dt;
+        }
+    }
+
+    /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
+    pub fn detect(&mut self) {
+        let m = &self.model;
+        let found = broad::detect(&m.surface, |t| m.tri_x(t as usize), &m.tri_body, &self.kinematic, self.buffer);
+        let old = std::mem::take(&mut self.pairs);
+        let mut pairs = Vec::with_capacity(found.len());
+        let mut j = 0;
+        for (a, b) in found {
+            while j < old.len() && (old[j].a, old[j].b) < (a, b) {
+                j += 1;
+            }
+            let slip = if j < old.len() && (old[j].a, old[j].b) == (a, b) { old[j].slip } else { [0.0; 6] };
+            pairs.push(Pair { a, b, slip });
+        }
+        self.pairs = pairs;
+        self.travel = 0.0;
+        self.detections += 1;
+    }
+
+    /// Potential contact forces with Coulomb friction for every candidate pair (theory §2).
+    fn contact_forces(&mut self, s: &StepSettings) {
+        let m = &self.model;
+        let law = self.law;
+        let dt = s.dt;
+        self.pair_out.resize(self.pairs.len(), PairResult::default());
+        self.pairs.par_chunks_mut(PAIR_CHUNK).zip(self.pair_out.par_chunks_mut(PAIR_CHUNK)).for_each(|(ps, outs)| {
+            for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
+                let (a, b) = (p.a as usize, p.b as usize);
+                let mut r = PairResult::default();
+                r.out = potential::pair_forces(&m.tri_x(a), &m.tri_v(a), &m.tri_x(b), &m.tri_v(b), &law, dt, &mut p.slip, &mut r.fa, &mut r.fb);
+                *o = r;
+            }
+        });
+        let (f, tri) = (&mut self.model.f, &self.model.tri);
+        let mut dissipated = 0.0;
+        let mut depth = 0.0;
+        let mut deepest = None;
+        for (p, r) in self.pairs.iter().zip(&self.pair_out) {
+            if !r.out.touching {
+                continue;
+            }
+            let (na, nb) = (tri[p.a as usize], tri[p.b as usize]);
+            for k in 0..3 {
+                acc(&mut f[na[k] as usize], r.fa[k]);
+                acc(&mut f[nb[k] as usize], r.fb[k]);
+            }
+            dissipated += r.out.dissipated;
+            if r.out.depth > depth {
+                depth = r.out.depth;
+                deepest = Some((p.a, p.b));
+            }
+        }
+        self.ledger.dissipated += dissipated;
+        self.max_depth = depth;
+        self.max_depth_pair = deepest;
+    }
+
+    /// Central difference update; kinematic nodes keep their prescribed velocity.
+    fn integrate(&mut self, s: &StepSettings) {
+        let (dt, g) = (s.dt, s.gravity);
+        let m = &mut self.model;
+        let kin = &self.kinematic;
+        let body = &m.node_body;
+        let mass = &m.mass;
+        let f = &m.f;
+        let parts: Vec<(f64, f64)> = m
+            .x
+            .par_chunks_mut(NODE_CHUNK)
+            .zip(m.v.par_chunks_mut(NODE_CHUNK))
+            .enumerate()
+            .map(|(c, (xs, vs))| {
+                let base = c * NODE_CHUNK;
+                let (mut work, mut vmax2) = (0.0, 0.0f64);
+                for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
+                    let n = base + k;
+                    if kin[body[n] as usize] {
+                        // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
+                        work -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
+                    } else {
+                        let im = 1.0 / mass[n];
+                        v[0] += dt * (f[n][0] * im + g[0]);
+                        v[1] += dt * (f[n][1] * im + g[1]);
+                        work += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+                    }
+                    x[0] += dt * v[0];
+                    x[1] += dt * v[1];
+                    vmax2 = vmax2.max(v[0] * v[0] + v[1] * v[1]);
+                }
+                (work, vmax2)
+            })
+            .collect();
+        let mut vmax2 = 0.0f64;
+        for (w, v2) in parts {
+            self.ledger.work += w;
+            vmax2 = vmax2.max(v2);
+        }
+        // two bodies can approach each other: travel += 2 v_max Δt (theory §3.2)
+        self.travel += 2.0 * vmax2.sqrt() * dt;
+    }
+}

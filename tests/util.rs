@@ -1,0 +1,72 @@
+//! Test harness: a temporary folder, a case file in it, and the real binary.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub struct Dir {
+    pub tmp: tempfile::TempDir,
+}
+
+impl Dir {
+    pub fn new() -> Dir {
+        Dir { tmp: tempfile::tempdir().unwrap() }
+    }
+    pub fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let p = self.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+    /// Runs `fdem ARGS` in this folder.
+    pub fn fdem(&self, args: &[&str]) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_fdem")).args(args).current_dir(self.path()).env("RUST_BACKTRACE", "1").output().unwrap()
+    }
+    /// Every file under the folder except the named case files, relative.
+    pub fn files(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        fn walk(base: &Path, d: &Path, out: &mut Vec<String>) {
+            for e in std::fs::read_dir(d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    walk(base, &p, out);
+                } else {
+                    out.push(p.strip_prefix(base).unwrap().display().to_string());
+                }
+            }
+        }
+        walk(self.path(), self.path(), &mut out);
+        out.sort();
+        out
+    }
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small valid case with a generated sample (about 40 particles).
+pub const SMALL_SAMPLE: &str = r#"
+[run]
+name = "small"
+seed = 7
+output = "out"
+
+[materials.rock]
+density = 2180.0
+young = 20e9
+poisson = 0.2
+
+[sample]
+material = "rock"
+box = [0.12, 0.12]
+porosity = 0.2
+grading = [
+  { d = [0.015, 0.025], fraction = 0.5 },
+  { d = [0.008, 0.015], fraction = 0.5 },
+]
+
+[mesh]
+element_size = 0.3
+"#;
