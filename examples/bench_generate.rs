@@ -19,9 +19,13 @@ fn peak_rss_mib() -> f64 {
 }
 
 fn bench(label: &str, sets: &[String], threads: usize) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
     let case = case::load(&path, sets).expect("case");
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let mut best = f64::INFINITY;
     let mut counts = (0, 0);
     for _ in 0..3 {

@@ -16,7 +16,11 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
         Command::Generate(args) => generate(&args),
         Command::Run(args) => crate::run::run(&args),
         Command::Check { case, set } => check(&case, &set),
-        Command::Verify { quick, output, quiet } => crate::verify::run(quick, output.as_deref(), quiet),
+        Command::Verify {
+            quick,
+            output,
+            quiet,
+        } => crate::verify::run(quick, output.as_deref(), quiet),
     }
 }
 
@@ -34,14 +38,20 @@ pub fn load_case(args: &CaseArgs) -> Result<Case, CaseError> {
 
 /// A thread pool of the requested size (0 = all cores), local to this run.
 pub fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool")
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool")
 }
 
 /// Makes sure the output folder exists and can be written, before anything else is written.
 pub fn prepare_output(case: &Case) -> Result<(), CaseError> {
     let dir = &case.run.output;
     let fail = |e: std::io::Error| {
-        case.source.error("run.output", format!("cannot write the output folder {}: {e}", dir.display()))
+        case.source.error(
+            "run.output",
+            format!("cannot write the output folder {}: {e}", dir.display()),
+        )
     };
     std::fs::create_dir_all(dir).map_err(fail)?;
     let probe = dir.join(".fdem-write-probe");
@@ -78,10 +88,21 @@ pub fn write_sample(case: &Case, scene: &Scene) -> Result<(), RunError> {
                 (Some(s), true) => pts.extend_from_slice(s),
                 _ => pts.extend_from_slice(&b.mesh.nodes),
             }
-            tris.extend(b.mesh.tris.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+            tris.extend(
+                b.mesh
+                    .tris
+                    .iter()
+                    .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+            );
             ids.extend(std::iter::repeat_n(b.id, b.mesh.tris.len()));
         }
-        vtu::write_triangles(&case.run.output.join(file), &pts, &tris, vec![vtu::Field::I32("particle", ids)], vec![])?;
+        vtu::write_triangles(
+            &case.run.output.join(file),
+            &pts,
+            &tris,
+            vec![vtu::Field::I32("particle", ids)],
+            vec![],
+        )?;
     }
     Ok(())
 }
@@ -118,7 +139,8 @@ pub fn summary_head(case: &Case, scene: &Scene) -> Value {
 }
 
 pub fn write_summary(case: &Case, summary: &Value) -> Result<(), RunError> {
-    let mut text = serde_json::to_string_pretty(summary).map_err(|e| RunError::Other(e.to_string()))?;
+    let mut text =
+        serde_json::to_string_pretty(summary).map_err(|e| RunError::Other(e.to_string()))?;
     text.push('\n');
     atomic::write(&case.run.output.join("summary.json"), text.as_bytes())
 }
@@ -136,7 +158,13 @@ fn print_scene(case: &Case, scene: &Scene) {
             );
         }
     }
-    eprintln!("{}: {} bodies, {} triangles, {} nodes", case.run.name, scene.bodies.len(), scene.triangles(), scene.nodes());
+    eprintln!(
+        "{}: {} bodies, {} triangles, {} nodes",
+        case.run.name,
+        scene.bodies.len(),
+        scene.triangles(),
+        scene.nodes()
+    );
 }
 
 /// Triangle-steps per second assumed by `fdem check` for its run-time estimate (one core; see the
@@ -165,7 +193,11 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         for (p, mesh) in ps.iter().zip(&meshes) {
             for t in &mesh.tris {
                 // shrink then inflate by λ ≈ 1/ω: the run's geometry is the full-size polygon
-                let h = crate::geom::min_altitude(mesh.nodes[t[0] as usize], mesh.nodes[t[1] as usize], mesh.nodes[t[2] as usize]);
+                let h = crate::geom::min_altitude(
+                    mesh.nodes[t[0] as usize],
+                    mesh.nodes[t[1] as usize],
+                    mesh.nodes[t[2] as usize],
+                );
                 h_min = h_min.min(h);
                 dt_elem = dt_elem.min(h / cp);
             }
@@ -175,21 +207,47 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             tris += mesh.tris.len();
             nodes += mesh.nodes.len();
         }
-        lines.push(format!("sample: box {} x {} m, porosity {}, {} size classes", s.width, s.height, s.porosity, cls.len()));
+        lines.push(format!(
+            "sample: box {} x {} m, porosity {}, {} size classes",
+            s.width,
+            s.height,
+            s.porosity,
+            cls.len()
+        ));
         for (c, (n, t)) in cls.iter().zip(&per_class) {
-            lines.push(format!("  class d = [{:.4}, {:.4}] m, fraction {:.4}: {n} particles, {t} triangles", c.d_min, c.d_max, c.fraction));
+            lines.push(format!(
+                "  class d = [{:.4}, {:.4}] m, fraction {:.4}: {n} particles, {t} triangles",
+                c.d_min, c.d_max, c.fraction
+            ));
         }
     }
     for b in &case.bodies {
-        let size = b.element_size.unwrap_or(case.mesh.element_size * scene::diameter(&b.polygon));
-        let mesh = crate::mesh::mesh_polygon(&b.polygon, size, case.mesh.min_angle)
-            .map_err(|e| case.source.error(&format!("body.{}.polygon", b.name), format!("cannot mesh: {e:?}")))?;
-        if b.motion == case::Motion::Free || case.stages.iter().any(|s| s.motion.iter().any(|(n, m)| n == &b.name && *m == case::Motion::Free)) {
+        let size = b
+            .element_size
+            .unwrap_or(case.mesh.element_size * scene::diameter(&b.polygon));
+        let mesh =
+            crate::mesh::mesh_polygon(&b.polygon, size, case.mesh.min_angle).map_err(|e| {
+                case.source.error(
+                    &format!("body.{}.polygon", b.name),
+                    format!("cannot mesh: {e:?}"),
+                )
+            })?;
+        if b.motion == case::Motion::Free
+            || case.stages.iter().any(|s| {
+                s.motion
+                    .iter()
+                    .any(|(n, m)| n == &b.name && *m == case::Motion::Free)
+            })
+        {
             let m = &mats[b.material];
             let (lam, mu) = m.lame();
             let cp = ((lam + 2.0 * mu) / m.density).sqrt();
             for t in &mesh.tris {
-                let h = crate::geom::min_altitude(mesh.nodes[t[0] as usize], mesh.nodes[t[1] as usize], mesh.nodes[t[2] as usize]);
+                let h = crate::geom::min_altitude(
+                    mesh.nodes[t[0] as usize],
+                    mesh.nodes[t[1] as usize],
+                    mesh.nodes[t[2] as usize],
+                );
                 h_min = h_min.min(h);
                 dt_elem = dt_elem.min(h / cp);
             }
@@ -199,31 +257,54 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         lines.push(format!("body {}: {} triangles", b.name, mesh.tris.len()));
     }
     let rho_min = mats.iter().map(|m| m.density).fold(f64::INFINITY, f64::min);
-    let dt_contact = if h_min.is_finite() { h_min * (rho_min / case.contact.normal_penalty).sqrt() } else { f64::INFINITY };
+    let dt_contact = if h_min.is_finite() {
+        h_min * (rho_min / case.contact.normal_penalty).sqrt()
+    } else {
+        f64::INFINITY
+    };
     let dt_crit = dt_elem.min(dt_contact);
     let dt = match case.solver.time_step {
         TimeStep::Auto => case.solver.safety * dt_crit,
         TimeStep::Fixed(d) => d,
     };
-    println!("case {} ({}), seed {}", case.run.name, case.source.file.display(), case.run.seed);
+    println!(
+        "case {} ({}), seed {}",
+        case.run.name,
+        case.source.file.display(),
+        case.run.seed
+    );
     for l in &lines {
         println!("{l}");
     }
     println!("particles: {parts}\ntriangles: {tris}\nnodes: {nodes}");
     println!(
         "critical time step: element {:.3e} s, contact {:.3e} s; time step {:.3e} s ({})",
-        dt_elem, dt_contact, dt,
-        match case.solver.time_step { TimeStep::Auto => format!("auto, safety {}", case.solver.safety), TimeStep::Fixed(_) => "fixed".into() }
+        dt_elem,
+        dt_contact,
+        dt,
+        match case.solver.time_step {
+            TimeStep::Auto => format!("auto, safety {}", case.solver.safety),
+            TimeStep::Fixed(_) => "fixed".into(),
+        }
     );
     if let TimeStep::Fixed(d) = case.solver.time_step {
         if d > dt_crit {
-            return Err(case.source.error("solver.time_step", format!("{d:e} s exceeds the critical time step estimate {dt_crit:.3e} s")).into());
+            return Err(case
+                .source
+                .error(
+                    "solver.time_step",
+                    format!("{d:e} s exceeds the critical time step estimate {dt_crit:.3e} s"),
+                )
+                .into());
         }
     }
     let height = case.sample.as_ref().map_or(0.0, |s| s.height);
     for st in &case.stages {
         let steps = match st.kind {
-            StageKind::Compress { platen_velocity, until_strain } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
+            StageKind::Compress {
+                platen_velocity,
+                until_strain,
+            } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
             StageKind::Dynamic { duration: Some(d) } => ((d / dt).ceil() as u64).min(st.max_steps),
             _ => st.max_steps,
         };
@@ -231,7 +312,12 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         let bound = matches!(st.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
         println!(
             "stage {} ({}): {} {} steps, {:.3e} s simulated, about {} on one core",
-            st.name, st.kind.word(), if bound { "at most" } else { "about" }, steps, steps as f64 * dt, human(secs)
+            st.name,
+            st.kind.word(),
+            if bound { "at most" } else { "about" },
+            steps,
+            steps as f64 * dt,
+            human(secs)
         );
     }
     println!("checked in {:.2} s", t0.elapsed().as_secs_f64());

@@ -54,7 +54,9 @@ impl fmt::Display for CaseError {
             (Origin::Whole, None) => {}
         }
         match (&self.key, &self.value) {
-            (Some(k), Some(v)) if !matches!(self.origin, Origin::Set(_)) => write!(f, "{k} = {v}: ")?,
+            (Some(k), Some(v)) if !matches!(self.origin, Origin::Set(_)) => {
+                write!(f, "{k} = {v}: ")?
+            }
             (Some(k), _) if !matches!(self.origin, Origin::Set(_)) => write!(f, "{k}: ")?,
             _ => {}
         }

@@ -137,6 +137,32 @@ pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     None
 }
 
+/// Area of the intersection of two counter-clockwise triangles (Sutherland–Hodgman clipping).
+pub fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
+    let mut poly: Vec<Vec2> = a.to_vec();
+    for k in 0..3 {
+        let (p, q) = (b[k], b[(k + 1) % 3]);
+        let e = sub(q, p);
+        let side = |x: Vec2| cross(e, sub(x, p));
+        let input = std::mem::take(&mut poly);
+        for i in 0..input.len() {
+            let (s, t) = (input[i], input[(i + 1) % input.len()]);
+            let (ds, dt) = (side(s), side(t));
+            if ds >= 0.0 {
+                poly.push(s);
+            }
+            if (ds >= 0.0) != (dt >= 0.0) {
+                let w = ds / (ds - dt);
+                poly.push(add(s, scale(sub(t, s), w)));
+            }
+        }
+        if poly.len() < 3 {
+            return 0.0;
+        }
+    }
+    signed_area(&poly).max(0.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,6 +176,15 @@ mod tests {
         cw.reverse();
         assert!(!is_convex_ccw(&cw));
         assert!(self_intersection(&sq).is_none());
+    }
+    #[test]
+    fn overlap_of_triangles() {
+        let a = [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]];
+        assert!((triangle_overlap_area(&a, &a) - 2.0).abs() < 1e-15);
+        let b = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        assert!((triangle_overlap_area(&a, &b) - 0.5).abs() < 1e-15);
+        let c = [[3.0, 0.0], [4.0, 0.0], [3.0, 1.0]];
+        assert_eq!(triangle_overlap_area(&a, &c), 0.0);
     }
     #[test]
     fn bowtie_is_self_intersecting() {

@@ -13,17 +13,19 @@
 //! → `model` → `fem`, `contact` → `solver` → `output` → `cli`.
 #![forbid(unsafe_code)]
 
-pub mod contact;
-pub mod fem;
 pub mod app;
 pub mod case;
 pub mod cli;
+pub mod contact;
 pub mod error;
+pub mod fem;
 pub mod geom;
-pub mod output;
 pub mod mesh;
+pub mod model;
+pub mod output;
 pub mod rng;
 pub mod run;
-pub mod scene;
-pub mod verify;
 pub mod sample;
+pub mod scene;
+pub mod solver;
+pub mod verify;

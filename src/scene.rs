@@ -86,7 +86,11 @@ pub fn diameter(poly: &[Vec2]) -> f64 {
 
 /// The shape parameters of the sample.
 pub fn shape_params(s: &SampleSpec) -> polygon_gen::ShapeParams {
-    polygon_gen::ShapeParams { sides: s.sides, min_ellipticity: s.min_ellipticity, angle_jitter: s.angle_jitter }
+    polygon_gen::ShapeParams {
+        sides: s.sides,
+        min_ellipticity: s.min_ellipticity,
+        angle_jitter: s.angle_jitter,
+    }
 }
 
 /// Size classes after the fines cut, coarsest first.
@@ -94,7 +98,11 @@ pub fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
     let raw: Vec<grading::SizeClass> = s
         .grading
         .iter()
-        .map(|g| grading::SizeClass { d_min: g.d[0], d_max: g.d[1], fraction: g.fraction })
+        .map(|g| grading::SizeClass {
+            d_min: g.d[0],
+            d_max: g.d[1],
+            fraction: g.fraction,
+        })
         .collect();
     grading::prepare_classes(&raw, s.d_min_cut)
 }
@@ -103,7 +111,8 @@ pub fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
 pub fn draw(case: &Case, s: &SampleSpec) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
     let cls = classes(s);
     let solid = (1.0 - s.porosity) * s.width * s.height;
-    let parts = polygon_gen::draw_particles(&cls, solid, &shape_params(s), &SeedTree::new(case.run.seed));
+    let parts =
+        polygon_gen::draw_particles(&cls, solid, &shape_params(s), &SeedTree::new(case.run.seed));
     (cls, parts)
 }
 
@@ -112,7 +121,10 @@ fn mesh_error(case: &Case, key: &str, what: &str, e: crate::mesh::MeshError) -> 
 }
 
 /// Meshes every particle's full-size local polygon (edge = element_size × its diameter 2a).
-pub fn mesh_particles(case: &Case, parts: &[polygon_gen::Particle]) -> Result<Vec<TriMesh>, CaseError> {
+pub fn mesh_particles(
+    case: &Case,
+    parts: &[polygon_gen::Particle],
+) -> Result<Vec<TriMesh>, CaseError> {
     let (es, ma) = (case.mesh.element_size, case.mesh.min_angle);
     parts
         .par_iter()
@@ -120,7 +132,9 @@ pub fn mesh_particles(case: &Case, parts: &[polygon_gen::Particle]) -> Result<Ve
         .collect::<Vec<_>>()
         .into_iter()
         .enumerate()
-        .map(|(i, r)| r.map_err(|e| mesh_error(case, "mesh.element_size", &format!("particle {i}"), e)))
+        .map(|(i, r)| {
+            r.map_err(|e| mesh_error(case, "mesh.element_size", &format!("particle {i}"), e))
+        })
         .collect()
 }
 
@@ -136,7 +150,10 @@ fn wall_polygons(s: &SampleSpec) -> [Vec<Vec2>; 4] {
 }
 
 fn wall_id(name: &str) -> Option<i32> {
-    WALLS.iter().position(|w| *w == name).map(|i| -(i as i32) - 1)
+    WALLS
+        .iter()
+        .position(|w| *w == name)
+        .map(|i| -(i as i32) - 1)
 }
 
 /// Builds the whole scene of a case.
@@ -169,10 +186,17 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
         let mut solid = 0.0;
         for (i, (p, m)) in parts.iter().zip(meshes).enumerate() {
             let c = centres[i];
-            let shrunk: Vec<Vec2> = m.nodes.iter().map(|q| [c[0] + omega * q[0], c[1] + omega * q[1]]).collect();
+            let shrunk: Vec<Vec2> = m
+                .nodes
+                .iter()
+                .map(|q| [c[0] + omega * q[0], c[1] + omega * q[1]])
+                .collect();
             let mut inflated = shrunk.clone();
             inflate::scale_about(&mut inflated, c, lambda); // eq. 21
-            let mesh = TriMesh { nodes: inflated, tris: m.tris };
+            let mesh = TriMesh {
+                nodes: inflated,
+                tris: m.tris,
+            };
             let a = mesh.area();
             solid += a;
             class_area[p.class as usize] += a;
@@ -201,7 +225,11 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
                 .map(|(i, c)| ClassReport {
                     d: [c.d_min, c.d_max],
                     fraction_target: c.fraction,
-                    fraction_achieved: if solid > 0.0 { class_area[i] / solid } else { 0.0 },
+                    fraction_achieved: if solid > 0.0 {
+                        class_area[i] / solid
+                    } else {
+                        0.0
+                    },
                     count: class_count[i],
                 })
                 .collect(),
@@ -209,8 +237,10 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
         });
         if s.walls {
             for (name, poly) in WALLS.iter().zip(wall_polygons(s)) {
-                let mesh = mesh_polygon(&poly, s.wall_thickness, case.mesh.min_angle)
-                    .map_err(|e| mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e))?;
+                let mesh =
+                    mesh_polygon(&poly, s.wall_thickness, case.mesh.min_angle).map_err(|e| {
+                        mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e)
+                    })?;
                 scene.bodies.push(SceneBody {
                     name: name.to_string(),
                     id: wall_id(name).unwrap(),
@@ -227,20 +257,34 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
     }
     let first_body_id = scene.sample.as_ref().map_or(0, |s| s.particles) as i32;
     for (j, b) in case.bodies.iter().enumerate() {
-        scene.bodies.push(build_body(case, b, first_body_id + j as i32)?);
+        scene
+            .bodies
+            .push(build_body(case, b, first_body_id + j as i32)?);
     }
     Ok(scene)
 }
 
 fn build_body(case: &Case, b: &BodySpec, id: i32) -> Result<SceneBody, CaseError> {
-    let size = b.element_size.unwrap_or(case.mesh.element_size * diameter(&b.polygon));
-    let mesh = mesh_polygon(&b.polygon, size, case.mesh.min_angle)
-        .map_err(|e| mesh_error(case, &format!("body.{}.polygon", b.name), &format!("body {}", b.name), e))?;
+    let size = b
+        .element_size
+        .unwrap_or(case.mesh.element_size * diameter(&b.polygon));
+    let mesh = mesh_polygon(&b.polygon, size, case.mesh.min_angle).map_err(|e| {
+        mesh_error(
+            case,
+            &format!("body.{}.polygon", b.name),
+            &format!("body {}", b.name),
+            e,
+        )
+    })?;
     let wall = wall_id(&b.name);
     Ok(SceneBody {
         name: b.name.clone(),
         id: wall.unwrap_or(id),
-        kind: if wall.is_some() { BodyKind::Wall } else { BodyKind::Body },
+        kind: if wall.is_some() {
+            BodyKind::Wall
+        } else {
+            BodyKind::Body
+        },
         material: b.material,
         motion: b.motion,
         velocity: b.velocity,

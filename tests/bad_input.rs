@@ -15,8 +15,15 @@ fn rejects(text: &str, extra: &[&str], expect: &[&str]) {
     for e in expect {
         assert!(err.contains(e), "message {err:?} lacks {e:?}");
     }
-    assert!(!err.contains("panicked") && !err.contains("stack backtrace"), "{err}");
-    assert_eq!(d.files(), vec!["case.toml".to_string()], "something was written for {expect:?}");
+    assert!(
+        !err.contains("panicked") && !err.contains("stack backtrace"),
+        "{err}"
+    );
+    assert_eq!(
+        d.files(),
+        vec!["case.toml".to_string()],
+        "something was written for {expect:?}"
+    );
 }
 
 fn with(key_line: &str, replacement: &str) -> String {
@@ -26,82 +33,150 @@ fn with(key_line: &str, replacement: &str) -> String {
 
 #[test]
 fn syntax_error_has_line_and_column() {
-    rejects(&with("porosity = 0.2", "porosity = = 0.2"), &[], &["case.toml:15:", "syntax"]);
+    rejects(
+        &with("porosity = 0.2", "porosity = = 0.2"),
+        &[],
+        &["case.toml:15:", "syntax"],
+    );
 }
 
 #[test]
 fn unknown_key_is_named() {
-    rejects(&with("porosity = 0.2", "porosty = 0.2"), &[], &["case.toml:15:1", "porosty"]);
+    rejects(
+        &with("porosity = 0.2", "porosty = 0.2"),
+        &[],
+        &["case.toml:15:1", "porosty"],
+    );
 }
 
 #[test]
 fn unknown_section_is_named() {
-    rejects(&format!("{SMALL_SAMPLE}\n[sovler]\nsafety = 0.1\n"), &[], &["sovler"]);
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[sovler]\nsafety = 0.1\n"),
+        &[],
+        &["sovler"],
+    );
 }
 
 #[test]
 fn wrong_type_is_named() {
-    rejects(&with("porosity = 0.2", "porosity = \"high\""), &[], &["case.toml:15:12", "sample.porosity", "expected a number"]);
+    rejects(
+        &with("porosity = 0.2", "porosity = \"high\""),
+        &[],
+        &["case.toml:15:12", "sample.porosity", "expected a number"],
+    );
 }
 
 #[test]
 fn porosity_out_of_range() {
-    rejects(&with("porosity = 0.2", "porosity = 1.3"), &[], &["case.toml:15:12: sample.porosity = 1.3: porosity must be in [0, 1)"]);
+    rejects(
+        &with("porosity = 0.2", "porosity = 1.3"),
+        &[],
+        &["case.toml:15:12: sample.porosity = 1.3: porosity must be in [0, 1)"],
+    );
 }
 
 #[test]
 fn negative_young() {
-    rejects(&with("young = 20e9", "young = -1.0"), &[], &["materials.rock.young = -1.0", "must be > 0"]);
+    rejects(
+        &with("young = 20e9", "young = -1.0"),
+        &[],
+        &["materials.rock.young = -1.0", "must be > 0"],
+    );
 }
 
 #[test]
 fn poisson_too_large() {
-    rejects(&with("poisson = 0.2", "poisson = 0.5"), &[], &["materials.rock.poisson", "(-1, 0.5)"]);
+    rejects(
+        &with("poisson = 0.2", "poisson = 0.5"),
+        &[],
+        &["materials.rock.poisson", "(-1, 0.5)"],
+    );
 }
 
 #[test]
 fn fractions_must_sum_to_one() {
-    rejects(&with("fraction = 0.5 },\n]", "fraction = 0.4 },\n]"), &[], &["sample.grading", "sum to 0.9"]);
+    rejects(
+        &with("fraction = 0.5 },\n]", "fraction = 0.4 },\n]"),
+        &[],
+        &["sample.grading", "sum to 0.9"],
+    );
 }
 
 #[test]
 fn reversed_class_bounds() {
-    rejects(&with("d = [0.015, 0.025]", "d = [0.025, 0.015]"), &[], &["sample.grading[0].d", "d_min < d_max"]);
+    rejects(
+        &with("d = [0.015, 0.025]", "d = [0.025, 0.015]"),
+        &[],
+        &["sample.grading[0].d", "d_min < d_max"],
+    );
 }
 
 #[test]
 fn unknown_material() {
-    rejects(&with("material = \"rock\"", "material = \"granite\""), &[], &["sample.material", "unknown material \"granite\"", "\"rock\""]);
+    rejects(
+        &with("material = \"rock\"", "material = \"granite\""),
+        &[],
+        &[
+            "sample.material",
+            "unknown material \"granite\"",
+            "\"rock\"",
+        ],
+    );
 }
 
 #[test]
 fn shrink_out_of_range() {
-    rejects(&with("[mesh]", "shrink = 1.0\n[mesh]"), &[], &["sample.shrink", "(0, 1)"]);
+    rejects(
+        &with("[mesh]", "shrink = 1.0\n[mesh]"),
+        &[],
+        &["sample.shrink", "(0, 1)"],
+    );
 }
 
 #[test]
 fn element_size_out_of_range() {
-    rejects(&with("element_size = 0.3", "element_size = 0.0"), &[], &["mesh.element_size", "(0, 1]"]);
+    rejects(
+        &with("element_size = 0.3", "element_size = 0.0"),
+        &[],
+        &["mesh.element_size", "(0, 1]"],
+    );
 }
 
 #[test]
 fn bad_set_syntax() {
-    rejects(SMALL_SAMPLE, &["--set", "sample.porosity"], &["--set sample.porosity", "KEY=VALUE"]);
+    rejects(
+        SMALL_SAMPLE,
+        &["--set", "sample.porosity"],
+        &["--set sample.porosity", "KEY=VALUE"],
+    );
 }
 
 #[test]
 fn set_out_of_range_names_the_argument() {
-    rejects(SMALL_SAMPLE, &["--set", "sample.porosity=1.5"], &["--set sample.porosity=1.5", "porosity must be in [0, 1)"]);
+    rejects(
+        SMALL_SAMPLE,
+        &["--set", "sample.porosity=1.5"],
+        &["--set sample.porosity=1.5", "porosity must be in [0, 1)"],
+    );
 }
 
 #[test]
 fn set_unknown_key() {
-    rejects(SMALL_SAMPLE, &["--set", "sample.porosty=0.3"], &["--set sample.porosty=0.3", "unknown field"]);
+    rejects(
+        SMALL_SAMPLE,
+        &["--set", "sample.porosty=0.3"],
+        &["--set sample.porosty=0.3", "unknown field"],
+    );
 }
 
 #[test]
 fn set_unknown_stage_name() {
-    rejects(SMALL_SAMPLE, &["--set", "stage.load.until_strain=0.01"], &["--set stage.load.until_strain=0.01"]);
+    rejects(
+        SMALL_SAMPLE,
+        &["--set", "stage.load.until_strain=0.01"],
+        &["--set stage.load.until_strain=0.01"],
+    );
 }
 
 #[test]
@@ -109,14 +184,22 @@ fn missing_file() {
     let d = Dir::new();
     let o = d.fdem(&["generate", "nothere.toml"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("nothere.toml") && stderr(&o).contains("cannot read"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("nothere.toml") && stderr(&o).contains("cannot read"),
+        "{}",
+        stderr(&o)
+    );
     assert!(d.files().is_empty());
 }
 
 #[test]
 fn self_intersecting_body() {
     let text = "[materials.rock]\n[[body]]\nname = \"bow\"\nmaterial = \"rock\"\npolygon = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]\n";
-    rejects(text, &[], &["case.toml:5:11", "body.bow.polygon", "intersects itself"]);
+    rejects(
+        text,
+        &[],
+        &["case.toml:5:11", "body.bow.polygon", "intersects itself"],
+    );
 }
 
 #[test]
@@ -126,36 +209,82 @@ fn nothing_to_simulate() {
 
 #[test]
 fn stage_with_unknown_kind_and_foreign_key() {
-    rejects(&format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"s\"\nkind = \"squash\"\n"), &[], &["stage.s.kind", "unknown stage kind"]);
-    rejects(&format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"s\"\nkind = \"settle\"\nplaten_velocity = 0.1\n"), &[], &["stage.s.platen_velocity", "not a key of a settle stage"]);
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"s\"\nkind = \"squash\"\n"),
+        &[],
+        &["stage.s.kind", "unknown stage kind"],
+    );
+    rejects(
+        &format!(
+            "{SMALL_SAMPLE}\n[[stage]]\nname = \"s\"\nkind = \"settle\"\nplaten_velocity = 0.1\n"
+        ),
+        &[],
+        &["stage.s.platen_velocity", "not a key of a settle stage"],
+    );
 }
 
 #[test]
 fn bad_stage_settings() {
     rejects(&format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nplaten_velocity = -0.1\n"), &[], &["stage.load.platen_velocity = -0.1", "must be > 0"]);
-    rejects(&format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nuntil_strain = 1.0\n"), &[], &["stage.load.until_strain", "(0, 1)"]);
+    rejects(
+        &format!(
+            "{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nuntil_strain = 1.0\n"
+        ),
+        &[],
+        &["stage.load.until_strain", "(0, 1)"],
+    );
     let no_walls = "[materials.rock]\n[[body]]\nname = \"b\"\npolygon = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\n[[stage]]\nname = \"load\"\nkind = \"compress\"\n";
-    rejects(no_walls, &[], &["stage.load.kind", "needs bodies named bottom, left, right and top"]);
+    rejects(
+        no_walls,
+        &[],
+        &[
+            "stage.load.kind",
+            "needs bodies named bottom, left, right and top",
+        ],
+    );
 }
 
 #[test]
 fn unwritable_output_folder() {
     let d = Dir::new();
     d.write("blocker", "a file, not a folder");
-    d.write("case.toml", &with("output = \"out\"", "output = \"blocker/out\""));
+    d.write(
+        "case.toml",
+        &with("output = \"out\"", "output = \"blocker/out\""),
+    );
     let o = d.fdem(&["generate", "case.toml"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("run.output"), "{}", stderr(&o));
-    assert_eq!(d.files(), vec!["blocker".to_string(), "case.toml".to_string()]);
+    assert_eq!(
+        d.files(),
+        vec!["blocker".to_string(), "case.toml".to_string()]
+    );
 }
 
 #[test]
 fn placement_failure_names_class_and_remedy() {
-    rejects(&with("[mesh]", "shrink = 0.99\nmax_trials = 50\n[mesh]"), &[], &["sample.shrink", "could not place particle", "class d = ", "smaller sample.shrink"]);
+    rejects(
+        &with("[mesh]", "shrink = 0.99\nmax_trials = 50\n[mesh]"),
+        &[],
+        &[
+            "sample.shrink",
+            "could not place particle",
+            "class d = ",
+            "smaller sample.shrink",
+        ],
+    );
 }
 
 #[test]
 fn fracture_settings_must_be_positive() {
-    rejects(&format!("{SMALL_SAMPLE}\n[fracture]\ntensile_strength = 0.0\n"), &[], &["fracture.tensile_strength", "must be > 0"]);
-    rejects(&format!("{SMALL_SAMPLE}\n[fracture]\nfracture_energy_i = -5.0\n"), &[], &["fracture.fracture_energy_i", "must be > 0"]);
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[fracture]\ntensile_strength = 0.0\n"),
+        &[],
+        &["fracture.tensile_strength", "must be > 0"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[fracture]\nfracture_energy_i = -5.0\n"),
+        &[],
+        &["fracture.fracture_energy_i", "must be > 0"],
+    );
 }

@@ -9,7 +9,9 @@ pub struct Dir {
 
 impl Dir {
     pub fn new() -> Dir {
-        Dir { tmp: tempfile::tempdir().unwrap() }
+        Dir {
+            tmp: tempfile::tempdir().unwrap(),
+        }
     }
     pub fn path(&self) -> &Path {
         self.tmp.path()
@@ -21,7 +23,12 @@ impl Dir {
     }
     /// Runs `fdem ARGS` in this folder.
     pub fn fdem(&self, args: &[&str]) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_fdem")).args(args).current_dir(self.path()).env("RUST_BACKTRACE", "1").output().unwrap()
+        Command::new(env!("CARGO_BIN_EXE_fdem"))
+            .args(args)
+            .current_dir(self.path())
+            .env("RUST_BACKTRACE", "1")
+            .output()
+            .unwrap()
     }
     /// Every file under the folder except the named case files, relative.
     pub fn files(&self) -> Vec<String> {

@@ -60,10 +60,18 @@ impl Source {
     }
 
     /// Like [`Source::error`] with a known byte span (from the TOML parser).
-    pub fn error_at(&self, key: &str, span: Option<Range<usize>>, message: impl Into<String>) -> CaseError {
+    pub fn error_at(
+        &self,
+        key: &str,
+        span: Option<Range<usize>>,
+        message: impl Into<String>,
+    ) -> CaseError {
         let file = Some(self.file.clone());
         for (path, arg) in self.overrides.iter().rev() {
-            if key == path || key.starts_with(&format!("{path}.")) || path.starts_with(&format!("{key}.")) {
+            if key == path
+                || key.starts_with(&format!("{path}."))
+                || path.starts_with(&format!("{key}."))
+            {
                 return CaseError {
                     file,
                     origin: Origin::Set(arg.clone()),
@@ -86,7 +94,11 @@ impl Source {
         CaseError {
             file,
             origin,
-            key: if key.is_empty() { None } else { Some(key.to_string()) },
+            key: if key.is_empty() {
+                None
+            } else {
+                Some(key.to_string())
+            },
             value,
             message: message.into(),
         }
@@ -123,11 +135,17 @@ pub fn parse_raw(path: &Path, text: &str, sets: &[String]) -> Result<(Source, Ra
     let mut pairs = Vec::new();
     for arg in sets {
         let Some((k, v)) = arg.split_once('=') else {
-            return Err(set_error(arg, "expected KEY=VALUE, e.g. --set sample.porosity=0.2"));
+            return Err(set_error(
+                arg,
+                "expected KEY=VALUE, e.g. --set sample.porosity=0.2",
+            ));
         };
         let k = k.trim();
         if k.is_empty() || k.split('.').any(|s| s.is_empty()) {
-            return Err(set_error(arg, "the key must be a dotted path such as sample.porosity"));
+            return Err(set_error(
+                arg,
+                "the key must be a dotted path such as sample.porosity",
+            ));
         }
         pairs.push((arg, k, v.trim()));
     }
@@ -193,7 +211,11 @@ fn display_path(p: &serde_path_to_error::Path, src: &Source) -> String {
                 let indexed = format!("{out}[{index}]");
                 // prefer the element's name if it has one
                 let name_key = format!("{indexed}.name");
-                match src.spans.get(&name_key).and_then(|r| src.text.get(r.clone())) {
+                match src
+                    .spans
+                    .get(&name_key)
+                    .and_then(|r| src.text.get(r.clone()))
+                {
                     Some(n) if out == "stage" || out == "body" => {
                         out = format!("{out}.{}", n.trim().trim_matches('"'));
                     }
@@ -214,7 +236,12 @@ fn display_path(p: &serde_path_to_error::Path, src: &Source) -> String {
 
 /// Records the span of every value under `prefix`; named elements of arrays of tables are
 /// recorded both as `stage[1]…` and `stage.load…`.
-fn record_spans(spans: &mut BTreeMap<String, Range<usize>>, prefix: &str, t: &DeTable<'_>, len: usize) {
+fn record_spans(
+    spans: &mut BTreeMap<String, Range<usize>>,
+    prefix: &str,
+    t: &DeTable<'_>,
+    len: usize,
+) {
     for (k, v) in t.iter() {
         let path = if prefix.is_empty() {
             k.get_ref().to_string()
@@ -225,7 +252,12 @@ fn record_spans(spans: &mut BTreeMap<String, Range<usize>>, prefix: &str, t: &De
     }
 }
 
-fn record_value(spans: &mut BTreeMap<String, Range<usize>>, path: &str, v: &Spanned<DeValue<'_>>, len: usize) {
+fn record_value(
+    spans: &mut BTreeMap<String, Range<usize>>,
+    path: &str,
+    v: &Spanned<DeValue<'_>>,
+    len: usize,
+) {
     if v.span().start <= len {
         spans.insert(path.to_string(), v.span());
     }
@@ -257,11 +289,19 @@ fn apply_set<'a>(
     let parsed = match DeValue::parse(value) {
         Ok(v) => v.into_inner(),
         // A bare word (`--set run.name=trial3`) is taken as a string.
-        Err(_) if !value.is_empty() && value.chars().all(|c| c.is_alphanumeric() || "-_./".contains(c)) => {
+        Err(_)
+            if !value.is_empty()
+                && value
+                    .chars()
+                    .all(|c| c.is_alphanumeric() || "-_./".contains(c)) =>
+        {
             DeValue::String(value.into())
         }
         Err(e) => {
-            return Err(set_error(arg, &format!("the value is not a TOML value: {}", e.message().trim())));
+            return Err(set_error(
+                arg,
+                &format!("the value is not a TOML value: {}", e.message().trim()),
+            ));
         }
     };
     let segs: Vec<&'a str> = key.split('.').collect();

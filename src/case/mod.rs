@@ -64,7 +64,10 @@ impl Material {
     /// Plane-strain Lamé constants (λ, μ).
     pub fn lame(&self) -> (f64, f64) {
         let (e, nu) = (self.young, self.poisson);
-        (e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)))
+        (
+            e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+            e / (2.0 * (1.0 + nu)),
+        )
     }
 }
 
@@ -160,10 +163,19 @@ pub struct SolverSpec {
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum StageKind {
-    Settle { until_max_overlap: f64 },
-    Relax { until_kinetic_ratio: f64 },
-    Compress { platen_velocity: f64, until_strain: f64 },
-    Dynamic { duration: Option<f64> },
+    Settle {
+        until_max_overlap: f64,
+    },
+    Relax {
+        until_kinetic_ratio: f64,
+    },
+    Compress {
+        platen_velocity: f64,
+        until_strain: f64,
+    },
+    Dynamic {
+        duration: Option<f64>,
+    },
 }
 
 impl StageKind {
@@ -185,6 +197,9 @@ pub struct Stage {
     pub velocity_reset_every: u64,
     pub max_steps: u64,
     pub record_every: u64,
+    /// Settle stages: steps over which the particles grow from shrunken to inflated size
+    /// (default 20000; 0 = inflate at once, as the paper does). `None` for other kinds.
+    pub inflation_steps: Option<u64>,
     /// Per-body motion overrides (body name, motion), in name order.
     pub motion: Vec<(String, Motion)>,
 }
@@ -199,6 +214,13 @@ pub struct OutputSpec {
 }
 
 /// The output fields a user may ask for.
-pub const FIELDS: [&str; 6] = ["stress", "principal", "velocity", "displacement", "particle", "broken"];
+pub const FIELDS: [&str; 6] = [
+    "stress",
+    "principal",
+    "velocity",
+    "displacement",
+    "particle",
+    "broken",
+];
 /// Names of the container walls; the compress stage needs all four.
 pub const WALLS: [&str; 4] = ["bottom", "left", "right", "top"];

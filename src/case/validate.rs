@@ -40,7 +40,16 @@ impl Check<'_> {
         }
     }
     /// `lo <= v < hi` (closed = false: `lo < v < hi`).
-    fn range(&self, key: &str, v: f64, lo: f64, hi: f64, lo_closed: bool, hi_closed: bool, what: &str) -> R<f64> {
+    fn range(
+        &self,
+        key: &str,
+        v: f64,
+        lo: f64,
+        hi: f64,
+        lo_closed: bool,
+        hi_closed: bool,
+        what: &str,
+    ) -> R<f64> {
         self.finite(key, v)?;
         let ok_lo = if lo_closed { v >= lo } else { v > lo };
         let ok_hi = if hi_closed { v <= hi } else { v < hi };
@@ -68,17 +77,25 @@ impl Check<'_> {
 }
 
 fn material_index(c: &Check, key: &str, name: &str, materials: &[Material]) -> R<usize> {
-    materials.iter().position(|m| m.name == name).ok_or_else(|| {
-        let known: Vec<_> = materials.iter().map(|m| format!("\"{}\"", m.name)).collect();
-        c.err(
-            key,
-            if known.is_empty() {
-                format!("unknown material \"{name}\": the case defines no [materials.NAME] section")
-            } else {
-                format!("unknown material \"{name}\"; defined: {}", known.join(", "))
-            },
-        )
-    })
+    materials
+        .iter()
+        .position(|m| m.name == name)
+        .ok_or_else(|| {
+            let known: Vec<_> = materials
+                .iter()
+                .map(|m| format!("\"{}\"", m.name))
+                .collect();
+            c.err(
+                key,
+                if known.is_empty() {
+                    format!(
+                        "unknown material \"{name}\": the case defines no [materials.NAME] section"
+                    )
+                } else {
+                    format!("unknown material \"{name}\"; defined: {}", known.join(", "))
+                },
+            )
+        })
 }
 
 fn motion(c: &Check, key: &str, v: &toml::Value) -> R<Motion> {
@@ -87,7 +104,11 @@ fn motion(c: &Check, key: &str, v: &toml::Value) -> R<Motion> {
         toml::Value::String(s) if s == "free" => Ok(Motion::Free),
         toml::Value::String(s) if s == "fixed" => Ok(Motion::Fixed),
         toml::Value::Table(t) if t.len() == 1 && t.contains_key("velocity") => {
-            let arr = t["velocity"].as_array().map(|a| a.iter().map(|x| x.as_float().or(x.as_integer().map(|i| i as f64))).collect::<Option<Vec<f64>>>());
+            let arr = t["velocity"].as_array().map(|a| {
+                a.iter()
+                    .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect::<Option<Vec<f64>>>()
+            });
             match arr {
                 Some(Some(a)) => Ok(Motion::Velocity(c.pair(key, &a)?)),
                 _ => Err(c.err(key, format!("velocity must be [vx, vy] in m/s; {ALLOWED}"))),
@@ -107,11 +128,18 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
     let name = match rr.name {
         Some(n) => {
             if n.is_empty() || n.contains(['/', '\\']) || n.chars().any(char::is_control) {
-                return Err(c.err("run.name", "must be a non-empty name without slashes (it is used in file names)"));
+                return Err(c.err(
+                    "run.name",
+                    "must be a non-empty name without slashes (it is used in file names)",
+                ));
             }
             n
         }
-        None => src.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "case".into()),
+        None => src
+            .file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "case".into()),
     };
     let output = case_dir.join(rr.output.unwrap_or_else(|| format!("out/{name}")));
     let run = RunSpec {
@@ -128,7 +156,15 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
         materials.push(Material {
             density: c.positive(&k("density"), m.density.unwrap_or(2180.0), "density")?,
             young: c.positive(&k("young"), m.young.unwrap_or(20e9), "Young's modulus")?,
-            poisson: c.range(&k("poisson"), m.poisson.unwrap_or(0.2), -1.0, 0.5, false, false, "Poisson's ratio")?,
+            poisson: c.range(
+                &k("poisson"),
+                m.poisson.unwrap_or(0.2),
+                -1.0,
+                0.5,
+                false,
+                false,
+                "Poisson's ratio",
+            )?,
             damping: c.non_negative(&k("damping"), m.damping.unwrap_or(4078.0), "damping")?,
             name: mname,
         });
@@ -138,17 +174,49 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
     let rc = raw.contact.unwrap_or_default();
     let contact = ContactSpec {
         friction_angle: c
-            .range("contact.friction_angle", rc.friction_angle.unwrap_or(45.0), 0.0, 90.0, true, false, "friction angle (degrees)")?
+            .range(
+                "contact.friction_angle",
+                rc.friction_angle.unwrap_or(45.0),
+                0.0,
+                90.0,
+                true,
+                false,
+                "friction angle (degrees)",
+            )?
             .to_radians(),
-        normal_penalty: c.positive("contact.normal_penalty", rc.normal_penalty.unwrap_or(20e9), "normal penalty")?,
-        tangential_penalty: c.non_negative("contact.tangential_penalty", rc.tangential_penalty.unwrap_or(10e9), "tangential penalty")?,
+        normal_penalty: c.positive(
+            "contact.normal_penalty",
+            rc.normal_penalty.unwrap_or(20e9),
+            "normal penalty",
+        )?,
+        tangential_penalty: c.non_negative(
+            "contact.tangential_penalty",
+            rc.tangential_penalty.unwrap_or(10e9),
+            "tangential penalty",
+        )?,
     };
 
     // [mesh]
     let rm = raw.mesh.unwrap_or_default();
     let mesh = MeshSpec {
-        element_size: c.range("mesh.element_size", rm.element_size.unwrap_or(0.25), 0.0, 1.0, false, true, "element size (fraction of a particle's diameter)")?,
-        min_angle: c.range("mesh.min_angle", rm.min_angle.unwrap_or(25.0), 0.0, 30.0, false, true, "minimum angle (degrees; the mesher guarantees up to 30)")?,
+        element_size: c.range(
+            "mesh.element_size",
+            rm.element_size.unwrap_or(0.25),
+            0.0,
+            1.0,
+            false,
+            true,
+            "element size (fraction of a particle's diameter)",
+        )?,
+        min_angle: c.range(
+            "mesh.min_angle",
+            rm.min_angle.unwrap_or(25.0),
+            0.0,
+            30.0,
+            false,
+            true,
+            "minimum angle (degrees; the mesher guarantees up to 30)",
+        )?,
     };
 
     // [sample]
@@ -170,7 +238,10 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
             return Err(c.err(&k("name"), "must not be empty"));
         }
         if bodies.iter().any(|o| o.name == name) {
-            return Err(c.err(&k("name"), format!("two bodies are named \"{name}\"; names must be unique")));
+            return Err(c.err(
+                &k("name"),
+                format!("two bodies are named \"{name}\"; names must be unique"),
+            ));
         }
         if let Some(s) = &sample {
             if s.walls && WALLS.contains(&name.as_str()) {
@@ -179,7 +250,9 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
         }
         let mat_name = b.material.clone().unwrap_or_else(|| "rock".into());
         let material = material_index(&c, &k("material"), &mat_name, &materials)?;
-        let pts = b.polygon.ok_or_else(|| c.err(&base, "a body needs a polygon = [[x, y], ...]"))?;
+        let pts = b
+            .polygon
+            .ok_or_else(|| c.err(&base, "a body needs a polygon = [[x, y], ...]"))?;
         let mut polygon = Vec::with_capacity(pts.len());
         for p in &pts {
             polygon.push(c.pair(&k("polygon"), p)?);
@@ -209,10 +282,20 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
             Some(e) => Some(c.positive(&k("element_size"), e, "element size (m)")?),
             None => None,
         };
-        bodies.push(BodySpec { name, material, polygon, velocity, motion, element_size });
+        bodies.push(BodySpec {
+            name,
+            material,
+            polygon,
+            velocity,
+            motion,
+            element_size,
+        });
     }
     if sample.is_none() && bodies.is_empty() {
-        return Err(CaseError { file: Some(src.file.clone()), ..CaseError::new("the case has no [sample] and no [[body]]: nothing to simulate") });
+        return Err(CaseError {
+            file: Some(src.file.clone()),
+            ..CaseError::new("the case has no [sample] and no [[body]]: nothing to simulate")
+        });
     }
 
     // [fracture]
@@ -221,14 +304,42 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
         Some(f) => {
             let max_e = materials.iter().map(|m| m.young).fold(0.0, f64::max);
             Some(FractureSpec {
-                tensile_strength: c.positive("fracture.tensile_strength", f.tensile_strength.unwrap_or(5e6), "tensile strength")?,
-                cohesion: c.positive("fracture.cohesion", f.cohesion.unwrap_or(20e6), "cohesion")?,
+                tensile_strength: c.positive(
+                    "fracture.tensile_strength",
+                    f.tensile_strength.unwrap_or(5e6),
+                    "tensile strength",
+                )?,
+                cohesion: c.positive(
+                    "fracture.cohesion",
+                    f.cohesion.unwrap_or(20e6),
+                    "cohesion",
+                )?,
                 internal_friction_angle: c
-                    .range("fracture.internal_friction_angle", f.internal_friction_angle.unwrap_or(30.0), 0.0, 90.0, true, false, "internal friction angle (degrees)")?
+                    .range(
+                        "fracture.internal_friction_angle",
+                        f.internal_friction_angle.unwrap_or(30.0),
+                        0.0,
+                        90.0,
+                        true,
+                        false,
+                        "internal friction angle (degrees)",
+                    )?
                     .to_radians(),
-                fracture_energy_i: c.positive("fracture.fracture_energy_i", f.fracture_energy_i.unwrap_or(10.0), "mode I fracture energy")?,
-                fracture_energy_ii: c.positive("fracture.fracture_energy_ii", f.fracture_energy_ii.unwrap_or(50.0), "mode II fracture energy")?,
-                joint_penalty: c.positive("fracture.joint_penalty", f.joint_penalty.unwrap_or(10.0 * max_e.max(1.0)), "joint penalty")?,
+                fracture_energy_i: c.positive(
+                    "fracture.fracture_energy_i",
+                    f.fracture_energy_i.unwrap_or(10.0),
+                    "mode I fracture energy",
+                )?,
+                fracture_energy_ii: c.positive(
+                    "fracture.fracture_energy_ii",
+                    f.fracture_energy_ii.unwrap_or(50.0),
+                    "mode II fracture energy",
+                )?,
+                joint_penalty: c.positive(
+                    "fracture.joint_penalty",
+                    f.joint_penalty.unwrap_or(10.0 * max_e.max(1.0)),
+                    "joint penalty",
+                )?,
             })
         }
     };
@@ -238,14 +349,36 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
     let time_step = match &rs.time_step {
         None => TimeStep::Auto,
         Some(toml::Value::String(s)) if s == "auto" => TimeStep::Auto,
-        Some(toml::Value::Float(f)) => TimeStep::Fixed(c.positive("solver.time_step", *f, "time step (s)")?),
-        Some(toml::Value::Integer(i)) => TimeStep::Fixed(c.positive("solver.time_step", *i as f64, "time step (s)")?),
-        Some(_) => return Err(c.err("solver.time_step", "must be \"auto\" or a time step in seconds")),
+        Some(toml::Value::Float(f)) => {
+            TimeStep::Fixed(c.positive("solver.time_step", *f, "time step (s)")?)
+        }
+        Some(toml::Value::Integer(i)) => {
+            TimeStep::Fixed(c.positive("solver.time_step", *i as f64, "time step (s)")?)
+        }
+        Some(_) => {
+            return Err(c.err(
+                "solver.time_step",
+                "must be \"auto\" or a time step in seconds",
+            ))
+        }
     };
     let solver = SolverSpec {
         time_step,
-        safety: c.range("solver.safety", rs.safety.unwrap_or(0.2), 0.0, 1.0, false, true, "safety factor")?,
-        check_every: c.at_least("solver.check_every", rs.check_every.unwrap_or(1000), 1, "check_every")?,
+        safety: c.range(
+            "solver.safety",
+            rs.safety.unwrap_or(0.2),
+            0.0,
+            1.0,
+            false,
+            true,
+            "safety factor",
+        )?,
+        check_every: c.at_least(
+            "solver.check_every",
+            rs.check_every.unwrap_or(1000),
+            1,
+            "check_every",
+        )?,
     };
 
     let body_names: Vec<String> = sample
@@ -263,41 +396,82 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
 
     // [output]
     let ro = raw.output.unwrap_or_default();
-    let fields = ro.fields.unwrap_or_else(|| FIELDS[..5].iter().map(|s| s.to_string()).collect());
+    let fields = ro
+        .fields
+        .unwrap_or_else(|| FIELDS[..5].iter().map(|s| s.to_string()).collect());
     for f in &fields {
         if !FIELDS.contains(&f.as_str()) {
-            return Err(c.err("output.fields", format!("unknown field \"{f}\"; allowed: {}", FIELDS.join(", "))));
+            return Err(c.err(
+                "output.fields",
+                format!("unknown field \"{f}\"; allowed: {}", FIELDS.join(", ")),
+            ));
         }
     }
     let body_history = ro.body_history.unwrap_or_default();
     for b in &body_history {
         if !body_names.contains(b) {
-            return Err(c.err("output.body_history", format!("no body is named \"{b}\"; bodies: {}", body_names.join(", "))));
+            return Err(c.err(
+                "output.body_history",
+                format!(
+                    "no body is named \"{b}\"; bodies: {}",
+                    body_names.join(", ")
+                ),
+            ));
         }
     }
     let output = OutputSpec {
-        frame_every: c.non_negative("output.frame_every", ro.frame_every.unwrap_or(0.002), "frame interval (s)")?,
+        frame_every: c.non_negative(
+            "output.frame_every",
+            ro.frame_every.unwrap_or(0.002),
+            "frame interval (s)",
+        )?,
         fields,
         body_history,
         energy_every: ro.energy_every.unwrap_or(1000),
         checkpoint_every: ro.checkpoint_every.unwrap_or(0),
     };
 
-    Ok(Case { source: src, run, materials, contact, sample, mesh, bodies, fracture, solver, stages, output })
+    Ok(Case {
+        source: src,
+        run,
+        materials,
+        contact,
+        sample,
+        mesh,
+        bodies,
+        fracture,
+        solver,
+        stages,
+        output,
+    })
 }
 
 fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleSpec> {
     let mat_name = s.material.clone().unwrap_or_else(|| "rock".into());
     let material = material_index(c, "sample.material", &mat_name, materials)?;
-    let b = s.box_.ok_or_else(|| c.err("sample", "missing key box = [width, height] (m)"))?;
+    let b = s
+        .box_
+        .ok_or_else(|| c.err("sample", "missing key box = [width, height] (m)"))?;
     let [width, height] = c.pair("sample.box", &b)?;
     if width <= 0.0 || height <= 0.0 {
         return Err(c.err("sample.box", "width and height must be > 0"));
     }
-    let porosity = c.range("sample.porosity", s.porosity.ok_or_else(|| c.err("sample", "missing key porosity"))?, 0.0, 1.0, true, false, "porosity")?;
+    let porosity = c.range(
+        "sample.porosity",
+        s.porosity
+            .ok_or_else(|| c.err("sample", "missing key porosity"))?,
+        0.0,
+        1.0,
+        true,
+        false,
+        "porosity",
+    )?;
     let sides = s.sides.unwrap_or_else(|| vec![5, 10]);
     if sides.len() != 2 || sides[0] < 3 || sides[1] < sides[0] || sides[1] > 64 {
-        return Err(c.err("sample.sides", "must be [min, max] with 3 <= min <= max <= 64"));
+        return Err(c.err(
+            "sample.sides",
+            "must be [min, max] with 3 <= min <= max <= 64",
+        ));
     }
     let grading = match (s.grading, s.grading_curve) {
         (Some(_), Some(_)) => return Err(c.err("sample.grading_curve", "give either grading (classes) or grading_curve, not both")),
@@ -356,13 +530,23 @@ fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleS
             out
         }
     };
-    let d_min_cut = c.non_negative("sample.d_min_cut", s.d_min_cut.unwrap_or(0.0), "d_min_cut (m)")?;
+    let d_min_cut = c.non_negative(
+        "sample.d_min_cut",
+        s.d_min_cut.unwrap_or(0.0),
+        "d_min_cut (m)",
+    )?;
     let dmax = grading.iter().map(|g| g.d[1]).fold(0.0, f64::max);
     if d_min_cut >= dmax {
-        return Err(c.err("sample.d_min_cut", format!("cuts every class (largest diameter {dmax} m)")));
+        return Err(c.err(
+            "sample.d_min_cut",
+            format!("cuts every class (largest diameter {dmax} m)"),
+        ));
     }
     if dmax >= width.min(height) {
-        return Err(c.err("sample.box", format!("the largest particle ({dmax} m) does not fit the box")));
+        return Err(c.err(
+            "sample.box",
+            format!("the largest particle ({dmax} m) does not fit the box"),
+        ));
     }
     Ok(SampleSpec {
         material,
@@ -370,13 +554,46 @@ fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleS
         height,
         porosity,
         sides: (sides[0] as u32, sides[1] as u32),
-        min_ellipticity: c.range("sample.min_ellipticity", s.min_ellipticity.unwrap_or(0.5), 0.0, 1.0, false, true, "minimum ellipticity b/a")?,
-        angle_jitter: c.range("sample.angle_jitter", s.angle_jitter.unwrap_or(0.5), 0.0, 1.0, true, false, "angle jitter δ")?,
-        shrink: c.range("sample.shrink", s.shrink.unwrap_or(0.2), 0.0, 1.0, false, false, "shrink factor ω")?,
-        max_trials: c.at_least("sample.max_trials", s.max_trials.unwrap_or(100_000), 1, "max_trials")?,
+        min_ellipticity: c.range(
+            "sample.min_ellipticity",
+            s.min_ellipticity.unwrap_or(0.5),
+            0.0,
+            1.0,
+            false,
+            true,
+            "minimum ellipticity b/a",
+        )?,
+        angle_jitter: c.range(
+            "sample.angle_jitter",
+            s.angle_jitter.unwrap_or(0.5),
+            0.0,
+            1.0,
+            true,
+            false,
+            "angle jitter δ",
+        )?,
+        shrink: c.range(
+            "sample.shrink",
+            s.shrink.unwrap_or(0.2),
+            0.0,
+            1.0,
+            false,
+            false,
+            "shrink factor ω",
+        )?,
+        max_trials: c.at_least(
+            "sample.max_trials",
+            s.max_trials.unwrap_or(100_000),
+            1,
+            "max_trials",
+        )?,
         grading,
         d_min_cut,
-        wall_thickness: c.positive("sample.wall_thickness", s.wall_thickness.unwrap_or(0.02), "wall thickness (m)")?,
+        wall_thickness: c.positive(
+            "sample.wall_thickness",
+            s.wall_thickness.unwrap_or(0.02),
+            "wall thickness (m)",
+        )?,
         walls: s.walls.unwrap_or(true),
     })
 }
@@ -387,15 +604,26 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         None => format!("stage[{i}]"),
     };
     let k = |f: &str| format!("{base}.{f}");
-    let kind_word = s.kind.clone().ok_or_else(|| c.err(&base, "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\""))?;
+    let kind_word = s.kind.clone().ok_or_else(|| {
+        c.err(
+            &base,
+            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\"",
+        )
+    })?;
     let name = s.name.clone().unwrap_or_else(|| kind_word.clone());
     if prev.iter().any(|p| p.name == name) {
-        return Err(c.err(&k("name"), format!("two stages are named \"{name}\"; names must be unique")));
+        return Err(c.err(
+            &k("name"),
+            format!("two stages are named \"{name}\"; names must be unique"),
+        ));
     }
     // keys that only some kinds take
     let only = |present: bool, key: &str, kinds: &str| -> R<()> {
         if present {
-            Err(c.err(&k(key), format!("{key} is not a key of a {kind_word} stage (it belongs to {kinds})")))
+            Err(c.err(
+                &k(key),
+                format!("{key} is not a key of a {kind_word} stage (it belongs to {kinds})"),
+            ))
         } else {
             Ok(())
         }
@@ -408,12 +636,14 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
             StageKind::Settle { until_max_overlap: c.range(&k("until_max_overlap"), s.until_max_overlap.unwrap_or(0.005), 0.0, 1.0, false, false, "until_max_overlap")? }
         }
         "relax" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.platen_velocity.is_some() || s.until_strain.is_some(), if s.platen_velocity.is_some() { "platen_velocity" } else { "until_strain" }, "compress stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
             StageKind::Relax { until_kinetic_ratio: c.range(&k("until_kinetic_ratio"), s.until_kinetic_ratio.unwrap_or(1e-4), 0.0, 1.0, false, false, "until_kinetic_ratio")? }
         }
         "compress" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
@@ -427,6 +657,7 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
             }
         }
         "dynamic" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(s.platen_velocity.is_some() || s.until_strain.is_some(), if s.platen_velocity.is_some() { "platen_velocity" } else { "until_strain" }, "compress stages")?;
@@ -454,14 +685,43 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
     for (bname, m) in s.motion.unwrap_or_default() {
         let key = k(&format!("motion.{bname}"));
         if !bodies.contains(&bname) {
-            return Err(c.err(&key, format!("no body is named \"{bname}\"; bodies: {}", bodies.join(", "))));
+            return Err(c.err(
+                &key,
+                format!(
+                    "no body is named \"{bname}\"; bodies: {}",
+                    bodies.join(", ")
+                ),
+            ));
         }
         motion.push((bname, self::motion(c, &key, &m)?));
     }
     Ok(Stage {
-        velocity_reset_every: s.velocity_reset_every.unwrap_or(if matches!(kind, StageKind::Settle { .. }) { 20 } else { 0 }),
-        max_steps: c.at_least(&k("max_steps"), s.max_steps.unwrap_or(default_max), 1, "max_steps")?,
-        record_every: c.at_least(&k("record_every"), s.record_every.unwrap_or(if matches!(kind, StageKind::Compress { .. }) { 200 } else { 100 }), 1, "record_every")?,
+        velocity_reset_every: s.velocity_reset_every.unwrap_or(
+            if matches!(kind, StageKind::Settle { .. }) {
+                20
+            } else {
+                0
+            },
+        ),
+        max_steps: c.at_least(
+            &k("max_steps"),
+            s.max_steps.unwrap_or(default_max),
+            1,
+            "max_steps",
+        )?,
+        record_every: c.at_least(
+            &k("record_every"),
+            s.record_every
+                .unwrap_or(if matches!(kind, StageKind::Compress { .. }) {
+                    200
+                } else {
+                    100
+                }),
+            1,
+            "record_every",
+        )?,
+        inflation_steps: matches!(kind, StageKind::Settle { .. })
+            .then(|| s.inflation_steps.unwrap_or(20_000)),
         name,
         kind,
         gravity,

@@ -43,8 +43,14 @@ pub fn detect(
         .map(|&t| {
             let p = corners(t);
             Aabb {
-                lo: [p[0][0].min(p[1][0]).min(p[2][0]) - half, p[0][1].min(p[1][1]).min(p[2][1]) - half],
-                hi: [p[0][0].max(p[1][0]).max(p[2][0]) + half, p[0][1].max(p[1][1]).max(p[2][1]) + half],
+                lo: [
+                    p[0][0].min(p[1][0]).min(p[2][0]) - half,
+                    p[0][1].min(p[1][1]).min(p[2][1]) - half,
+                ],
+                hi: [
+                    p[0][0].max(p[1][0]).max(p[2][0]) + half,
+                    p[0][1].max(p[1][1]).max(p[2][1]) + half,
+                ],
             }
         })
         .collect();
@@ -93,7 +99,9 @@ pub fn detect(
             }
         }
     }
-    let cells: Vec<usize> = (0..nx * ny).filter(|&c| count[c + 1] - count[c] >= 2).collect();
+    let cells: Vec<usize> = (0..nx * ny)
+        .filter(|&c| count[c + 1] - count[c] >= 2)
+        .collect();
     let mut pairs: Vec<(u32, u32)> = cells
         .par_chunks(CELL_CHUNK)
         .flat_map_iter(|chunk| {
@@ -106,14 +114,21 @@ pub fn detect(
                     for &j in &list[k + 1..] {
                         let tj = surface[j as usize];
                         let body_j = body[tj as usize];
-                        if body_i == body_j || (kinematic[body_i as usize] && kinematic[body_j as usize]) {
+                        if body_i == body_j
+                            || (kinematic[body_i as usize] && kinematic[body_j as usize])
+                        {
                             continue;
                         }
                         let bj = boxes[j as usize];
-                        if bi.lo[0] > bj.hi[0] || bj.lo[0] > bi.hi[0] || bi.lo[1] > bj.hi[1] || bj.lo[1] > bi.hi[1] {
+                        if bi.lo[0] > bj.hi[0]
+                            || bj.lo[0] > bi.hi[0]
+                            || bi.lo[1] > bj.hi[1]
+                            || bj.lo[1] > bi.hi[1]
+                        {
                             continue;
                         }
-                        let corner_cell = iy(bi.lo[1].max(bj.lo[1])) * nx + ix(bi.lo[0].max(bj.lo[0]));
+                        let corner_cell =
+                            iy(bi.lo[1].max(bj.lo[1])) * nx + ix(bi.lo[0].max(bj.lo[0]));
                         if corner_cell == c {
                             out.push((ti.min(tj), ti.max(tj)));
                         }
@@ -135,8 +150,14 @@ mod tests {
     /// Brute force reference: every pair of boxes (grown by half the buffer) that overlap.
     fn brute(tris: &[[Vec2; 3]], body: &[u32], kin: &[bool], buffer: f64) -> Vec<(u32, u32)> {
         let bx = |t: &[Vec2; 3]| {
-            let lo = [t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min), t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min)];
-            let hi = [t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max), t.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max)];
+            let lo = [
+                t.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min),
+                t.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min),
+            ];
+            let hi = [
+                t.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max),
+                t.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max),
+            ];
             (lo, hi)
         };
         let mut out = Vec::new();
@@ -146,7 +167,11 @@ mod tests {
                     continue;
                 }
                 let (a, b) = (bx(&tris[i]), bx(&tris[j]));
-                if a.0[0] - buffer <= b.1[0] && b.0[0] - buffer <= a.1[0] && a.0[1] - buffer <= b.1[1] && b.0[1] - buffer <= a.1[1] {
+                if a.0[0] - buffer <= b.1[0]
+                    && b.0[0] - buffer <= a.1[0]
+                    && a.0[1] - buffer <= b.1[1]
+                    && b.0[1] - buffer <= a.1[1]
+                {
                     out.push((i as u32, j as u32));
                 }
             }
@@ -159,7 +184,11 @@ mod tests {
         let mut rng = crate::rng::SeedTree::new(3).stream("test", 0);
         let mut tris = Vec::new();
         for k in 0..600 {
-            let s = if k % 50 == 0 { 0.3 } else { 0.01 + 0.03 * rng.random::<f64>() };
+            let s = if k % 50 == 0 {
+                0.3
+            } else {
+                0.01 + 0.03 * rng.random::<f64>()
+            };
             let c = [rng.random::<f64>(), rng.random::<f64>()];
             tris.push([c, [c[0] + s, c[1]], [c[0], c[1] + s * rng.random::<f64>()]]);
         }

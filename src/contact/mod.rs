@@ -1,1 +1,46 @@
-//! placeholder
+//! Potential-based contact between triangles (Munjiza & Andrews 2000; theory.md §2).
+//!
+//! * [`potential`]: the triangle potential $\varphi = 3\min_k\lambda_k$, the exact boundary
+//!   integral of the normal contact force, and the contact energy [`pair_energy`].
+//! * [`friction`]: Coulomb friction with a tangential penalty and a slip history per contactor
+//!   edge (theory.md §2.4), and the full per-pair kernel [`pair_forces`].
+//!
+//! Every kernel is a pure function over fixed arrays (no allocation, no panics) that **adds** its
+//! forces to the caller's accumulators. Units are per unit thickness: forces N/m, energies J/m.
+
+pub mod broad;
+pub mod friction;
+pub mod potential;
+
+#[cfg(test)]
+mod tests;
+
+pub use friction::pair_forces;
+pub use potential::{normal_forces, pair_energy};
+
+/// Contact law of one pair: normal penalty `pn` (Pa), tangential penalty `pt` (Pa) and Coulomb
+/// friction coefficient `mu` (–).
+#[derive(Clone, Copy, Debug)]
+pub struct ContactLaw {
+    pub pn: f64,
+    pub pt: f64,
+    pub mu: f64,
+}
+
+/// What one call of [`pair_forces`] did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairOutcome {
+    /// Any normal force this step (some contactor edge has $F_n > 0$).
+    pub touching: bool,
+    /// Friction work dissipated in this call (J per m): $\mu F_n|\Delta s_\text{plastic}|$ summed.
+    pub dissipated: f64,
+    /// Stored tangential energy $\tfrac12 k_t s^2$ summed over the six slip histories (J per m).
+    pub tangential_energy: f64,
+    /// Deepest penetration (m): the largest, over the vertices of one triangle inside the other,
+    /// of the distance $\min_k \lambda_k h_k$ to the other's nearest edge; 0 when no vertex is
+    /// inside (pure edge crossings).
+    pub depth: f64,
+    /// Normal contact potential $E = p_n\int_\Omega(\varphi_a + \varphi_b)\,dA$ of the pair
+    /// (J per m), a by-product of the force computation; equals [`pair_energy`].
+    pub potential: f64,
+}

@@ -1,1 +1,52 @@
-//! placeholder
+//! Finite-strain constant-strain triangles (CST), the deformable part of FEM/DEM.
+//!
+//! * [`element`]: reference data, Cauchy stress, nodal internal forces, strain energy and viscous
+//!   power of one triangle (theory.md §1).
+//! * [`timestep`]: critical time-step estimates for elements and contact penalties (theory.md §5.2).
+//!
+//! All kernels are pure functions over small fixed arrays: no allocation, no panics.
+
+pub mod element;
+pub mod timestep;
+
+pub use element::{
+    internal_forces, nodal_forces, reference, strain_energy, stress, viscous_power, Inverted,
+};
+pub use timestep::{contact_critical_dt, damped_factor, damping_ratio, element_critical_dt};
+
+/// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of theory.md §1.2(a).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lame {
+    pub lambda: f64,
+    pub mu: f64,
+}
+
+impl Lame {
+    /// Plane strain: $\lambda = E\nu/((1+\nu)(1-2\nu))$, $\mu = E/(2(1+\nu))$ (theory.md §1.2(a)).
+    ///
+    /// With $E = 20$ GPa, $\nu = 0.2$: $\lambda = 5.556$ GPa, $\mu = 8.333$ GPa.
+    pub fn plane_strain(young: f64, poisson: f64) -> Self {
+        Lame {
+            lambda: young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson)),
+            mu: young / (2.0 * (1.0 + poisson)),
+        }
+    }
+
+    /// P-wave modulus $\lambda + 2\mu$ (Pa), the stiffness behind the dilatational wave speed.
+    #[inline]
+    pub fn p_modulus(&self) -> f64 {
+        self.lambda + 2.0 * self.mu
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_strain_lame_values() {
+        let l = Lame::plane_strain(20e9, 0.2);
+        assert!((l.lambda - 5.0e9 / 0.9).abs() < 1.0);
+        assert!((l.mu - 20e9 / 2.4).abs() < 1.0);
+    }
+}

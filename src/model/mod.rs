@@ -7,7 +7,7 @@
 //! formed.
 
 use crate::case::{Case, Motion};
-use crate::fem::element::{self, Lame};
+use crate::fem::{element, Lame};
 use crate::geom::Vec2;
 use crate::scene::{BodyKind, Scene};
 use std::ops::Range;
@@ -66,7 +66,12 @@ impl Model {
         let materials: Vec<MaterialParams> = case
             .materials
             .iter()
-            .map(|m| MaterialParams { lame: Lame::plane_strain(m.young, m.poisson), eta: m.damping, density: m.density, young: m.young })
+            .map(|m| MaterialParams {
+                lame: Lame::plane_strain(m.young, m.poisson),
+                eta: m.damping,
+                density: m.density,
+                young: m.young,
+            })
             .collect();
         let nn = scene.nodes();
         let nt = scene.triangles();
@@ -92,7 +97,8 @@ impl Model {
             let rho = m.materials[b.material].density;
             m.x.extend_from_slice(&b.mesh.nodes);
             m.v.extend(std::iter::repeat_n(b.velocity, b.mesh.nodes.len()));
-            m.node_body.extend(std::iter::repeat_n(bi as u32, b.mesh.nodes.len()));
+            m.node_body
+                .extend(std::iter::repeat_n(bi as u32, b.mesh.nodes.len()));
             let mut body_mass = 0.0;
             for t in &b.mesh.tris {
                 let g = [t[0] + n0, t[1] + n0, t[2] + n0];
@@ -122,18 +128,28 @@ impl Model {
                 mass: body_mass,
             });
         }
-        m.surface = (0..nt as u32).filter(|&t| m.surface_edges[t as usize] != 0).collect();
+        m.surface = (0..nt as u32)
+            .filter(|&t| m.surface_edges[t as usize] != 0)
+            .collect();
         m.x_ref = m.x.clone();
         m
     }
 
     pub fn tri_x(&self, t: usize) -> [Vec2; 3] {
         let n = self.tri[t];
-        [self.x[n[0] as usize], self.x[n[1] as usize], self.x[n[2] as usize]]
+        [
+            self.x[n[0] as usize],
+            self.x[n[1] as usize],
+            self.x[n[2] as usize],
+        ]
     }
     pub fn tri_v(&self, t: usize) -> [Vec2; 3] {
         let n = self.tri[t];
-        [self.v[n[0] as usize], self.v[n[1] as usize], self.v[n[2] as usize]]
+        [
+            self.v[n[0] as usize],
+            self.v[n[1] as usize],
+            self.v[n[2] as usize],
+        ]
     }
     pub fn body_index(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)

@@ -6,8 +6,14 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` atomically (same-folder temporary file, then rename).
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp"));
     let res = (|| {
         let mut f = std::fs::File::create(&tmp)?;

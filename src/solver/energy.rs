@@ -5,7 +5,7 @@
 //! stored in the tangential springs.
 
 use super::Solver;
-use crate::contact::potential;
+use crate::contact as potential;
 use crate::fem::element;
 
 /// ½ Σ m v² over the free nodes.
@@ -37,7 +37,11 @@ pub fn strain(s: &Solver) -> f64 {
 /// last step.
 pub fn contact(s: &Solver) -> f64 {
     let m = &s.model;
-    let normal: f64 = s.pairs.iter().map(|p| potential::pair_energy(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize), s.law.pn)).sum();
+    let normal: f64 = s
+        .pairs
+        .iter()
+        .map(|p| potential::pair_energy(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize), s.law.pn))
+        .sum();
     let tangential: f64 = s.pair_out.iter().map(|r| r.out.tangential_energy).sum();
     normal + tangential
 }
@@ -54,7 +58,13 @@ pub struct EnergyRow {
 
 impl EnergyRow {
     pub fn of(s: &Solver) -> EnergyRow {
-        EnergyRow { kinetic: kinetic(s), strain: strain(s), contact: contact(s), work: s.ledger.work, dissipated: s.ledger.dissipated }
+        EnergyRow {
+            kinetic: kinetic(s),
+            strain: strain(s),
+            contact: contact(s),
+            work: s.ledger.work,
+            dissipated: s.ledger.dissipated,
+        }
     }
     /// kinetic + strain + contact + dissipated − work
     pub fn balance(&self) -> f64 {

@@ -18,7 +18,7 @@ pub mod step;
 pub mod timestep;
 
 use crate::case::Motion;
-use crate::contact::potential::ContactLaw;
+use crate::contact::ContactLaw;
 use crate::geom::Vec2;
 use crate::model::Model;
 use std::time::Duration;
@@ -29,6 +29,17 @@ pub struct Pair {
     pub a: u32,
     pub b: u32,
     pub slip: [f64; 6],
+}
+
+/// The generated particles, for gradual inflation in a settle stage.
+#[derive(Debug, Clone)]
+pub struct Inflation {
+    pub lambda: f64,
+    /// Body indices of the particles and their circle centres.
+    pub bodies: Vec<u32>,
+    pub centres: Vec<Vec2>,
+    /// The next scaling is the first (about the circle centres).
+    pub first: bool,
 }
 
 /// Wall-clock time per phase.
@@ -88,7 +99,12 @@ pub struct Solver {
     pub max_depth: f64,
     pub max_depth_pair: Option<(u32, u32)>,
     /// First inverted element of the last step, if any.
+    pub inflation: Option<Inflation>,
     pub inverted: Option<(u32, f64)>,
+    /// Platen displacement in the current compress stage (m).
+    pub platen_travel: f64,
+    /// Each body's diameter (largest extent of its initial mesh), for relative overlaps.
+    pub body_diameter: Vec<f64>,
     // scratch buffers
     pub(crate) elem_f: Vec<[Vec2; 3]>,
     pub(crate) elem_p: Vec<f64>,
@@ -123,23 +139,97 @@ impl Solver {
             timers: Timers::default(),
             max_depth: 0.0,
             max_depth_pair: None,
+            inflation: None,
             inverted: None,
+            platen_travel: 0.0,
+            body_diameter: Vec::new(),
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: Vec::new(),
         };
+        s.body_diameter = s
+            .model
+            .bodies
+            .iter()
+            .map(|b| {
+                let xs = &s.model.x[b.nodes.start as usize..b.nodes.end as usize];
+                let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+                for p in xs {
+                    for k in 0..2 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
+                }
+                (hi[0] - lo[0]).max(hi[1] - lo[1])
+            })
+            .collect();
         s.set_motion(s.motion.clone());
         s
+    }
+
+    /// Moves every node of a body (and its reference) rigidly by `d`.
+    pub fn translate_body(&mut self, body: usize, d: Vec2) {
+        let r = self.model.bodies[body].nodes.clone();
+        for n in r {
+            let x = &mut self.model.x[n as usize];
+            x[0] += d[0];
+            x[1] += d[1];
+        }
+        self.travel = f64::INFINITY;
+    }
+
+    /// Scales every generated particle by `k` about its centre — reference and current geometry
+    /// together (X̂ → kX̂, A₀ → k²A₀, m → k²m), so the scaling itself strains nothing (eq. 21
+    /// applied gradually). The first call scales about the circle centres of the placement; later
+    /// calls about the particles' current mass centres.
+    pub fn scale_particles(&mut self, k: f64) {
+        let Some(inf) = self.inflation.as_mut() else {
+            return;
+        };
+        let m = &mut self.model;
+        for (i, &b) in inf.bodies.iter().enumerate() {
+            let info = &m.bodies[b as usize];
+            let nodes = info.nodes.start as usize..info.nodes.end as usize;
+            let c = if inf.first {
+                inf.centres[i]
+            } else {
+                let (mut cx, mut cy, mut mt) = (0.0, 0.0, 0.0);
+                for n in nodes.clone() {
+                    cx += m.mass[n] * m.x[n][0];
+                    cy += m.mass[n] * m.x[n][1];
+                    mt += m.mass[n];
+                }
+                [cx / mt, cy / mt]
+            };
+            for n in nodes {
+                let x = &mut m.x[n];
+                x[0] = c[0] + k * (x[0] - c[0]);
+                x[1] = c[1] + k * (x[1] - c[1]);
+                m.mass[n] *= k * k;
+            }
+            for t in info.tris.start as usize..info.tris.end as usize {
+                for e in m.inv_x0[t].iter_mut() {
+                    *e /= k;
+                }
+                m.a0[t] *= k * k;
+            }
+        }
+        inf.first = false;
+        self.travel = f64::INFINITY;
     }
 
     /// Sets every body's motion and rebuilds the lists that depend on it; forces re-detection.
     pub fn set_motion(&mut self, motion: Vec<Motion>) {
         let m = &self.model;
         self.kinematic = motion.iter().map(|mo| *mo != Motion::Free).collect();
-        self.active_tris = (0..m.tri.len() as u32).filter(|&t| !self.kinematic[m.tri_body[t as usize] as usize]).collect();
-        self.free_nodes = (0..m.x.len() as u32).filter(|&n| !self.kinematic[m.node_body[n as usize] as usize]).collect();
+        self.active_tris = (0..m.tri.len() as u32)
+            .filter(|&t| !self.kinematic[m.tri_body[t as usize] as usize])
+            .collect();
+        self.free_nodes = (0..m.x.len() as u32)
+            .filter(|&n| !self.kinematic[m.node_body[n as usize] as usize])
+            .collect();
         for (b, mo) in motion.iter().enumerate() {
-            let r = m.bodies[b].nodes.clone();
+            let r = self.model.bodies[b].nodes.clone();
             match mo {
                 Motion::Fixed => self.model.v[r.start as usize..r.end as usize].fill([0.0, 0.0]),
                 Motion::Velocity(v) => self.model.v[r.start as usize..r.end as usize].fill(*v),

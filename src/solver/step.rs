@@ -2,7 +2,7 @@
 
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
-use crate::contact::potential::{self, PairOutcome};
+use crate::contact::{self as potential, PairOutcome};
 use crate::fem::element;
 use crate::geom::Vec2;
 use rayon::prelude::*;
@@ -101,7 +101,13 @@ impl Solver {
     /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
     pub fn detect(&mut self) {
         let m = &self.model;
-        let found = broad::detect(&m.surface, |t| m.tri_x(t as usize), &m.tri_body, &self.kinematic, self.buffer);
+        let found = broad::detect(
+            &m.surface,
+            |t| m.tri_x(t as usize),
+            &m.tri_body,
+            &self.kinematic,
+            self.buffer,
+        );
         let old = std::mem::take(&mut self.pairs);
         let mut pairs = Vec::with_capacity(found.len());
         let mut j = 0;
@@ -109,7 +115,11 @@ impl Solver {
             while j < old.len() && (old[j].a, old[j].b) < (a, b) {
                 j += 1;
             }
-            let slip = if j < old.len() && (old[j].a, old[j].b) == (a, b) { old[j].slip } else { [0.0; 6] };
+            let slip = if j < old.len() && (old[j].a, old[j].b) == (a, b) {
+                old[j].slip
+            } else {
+                [0.0; 6]
+            };
             pairs.push(Pair { a, b, slip });
         }
         self.pairs = pairs;
@@ -122,15 +132,29 @@ impl Solver {
         let m = &self.model;
         let law = self.law;
         let dt = s.dt;
-        self.pair_out.resize(self.pairs.len(), PairResult::default());
-        self.pairs.par_chunks_mut(PAIR_CHUNK).zip(self.pair_out.par_chunks_mut(PAIR_CHUNK)).for_each(|(ps, outs)| {
-            for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                let (a, b) = (p.a as usize, p.b as usize);
-                let mut r = PairResult::default();
-                r.out = potential::pair_forces(&m.tri_x(a), &m.tri_v(a), &m.tri_x(b), &m.tri_v(b), &law, dt, &mut p.slip, &mut r.fa, &mut r.fb);
-                *o = r;
-            }
-        });
+        self.pair_out
+            .resize(self.pairs.len(), PairResult::default());
+        self.pairs
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.pair_out.par_chunks_mut(PAIR_CHUNK))
+            .for_each(|(ps, outs)| {
+                for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
+                    let (a, b) = (p.a as usize, p.b as usize);
+                    let mut r = PairResult::default();
+                    r.out = potential::pair_forces(
+                        &m.tri_x(a),
+                        &m.tri_v(a),
+                        &m.tri_x(b),
+                        &m.tri_v(b),
+                        &law,
+                        dt,
+                        &mut p.slip,
+                        &mut r.fa,
+                        &mut r.fb,
+                    );
+                    *o = r;
+                }
+            });
         let (f, tri) = (&mut self.model.f, &self.model.tri);
         let mut dissipated = 0.0;
         let mut depth = 0.0;
@@ -163,32 +187,31 @@ impl Solver {
         let body = &m.node_body;
         let mass = &m.mass;
         let f = &m.f;
-        let parts: Vec<(f64, f64)> = m
-            .x
-            .par_chunks_mut(NODE_CHUNK)
-            .zip(m.v.par_chunks_mut(NODE_CHUNK))
-            .enumerate()
-            .map(|(c, (xs, vs))| {
-                let base = c * NODE_CHUNK;
-                let (mut work, mut vmax2) = (0.0, 0.0f64);
-                for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
-                    let n = base + k;
-                    if kin[body[n] as usize] {
-                        // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
-                        work -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
-                    } else {
-                        let im = 1.0 / mass[n];
-                        v[0] += dt * (f[n][0] * im + g[0]);
-                        v[1] += dt * (f[n][1] * im + g[1]);
-                        work += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+        let parts: Vec<(f64, f64)> =
+            m.x.par_chunks_mut(NODE_CHUNK)
+                .zip(m.v.par_chunks_mut(NODE_CHUNK))
+                .enumerate()
+                .map(|(c, (xs, vs))| {
+                    let base = c * NODE_CHUNK;
+                    let (mut work, mut vmax2) = (0.0, 0.0f64);
+                    for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
+                        let n = base + k;
+                        if kin[body[n] as usize] {
+                            // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
+                            work -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
+                        } else {
+                            let im = 1.0 / mass[n];
+                            v[0] += dt * (f[n][0] * im + g[0]);
+                            v[1] += dt * (f[n][1] * im + g[1]);
+                            work += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+                        }
+                        x[0] += dt * v[0];
+                        x[1] += dt * v[1];
+                        vmax2 = vmax2.max(v[0] * v[0] + v[1] * v[1]);
                     }
-                    x[0] += dt * v[0];
-                    x[1] += dt * v[1];
-                    vmax2 = vmax2.max(v[0] * v[0] + v[1] * v[1]);
-                }
-                (work, vmax2)
-            })
-            .collect();
+                    (work, vmax2)
+                })
+                .collect();
         let mut vmax2 = 0.0f64;
         for (w, v2) in parts {
             self.ledger.work += w;

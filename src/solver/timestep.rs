@@ -22,7 +22,11 @@ impl Critical {
 
 pub fn critical(s: &Solver) -> Critical {
     let m = &s.model;
-    let mut c = Critical { element: f64::INFINITY, contact: f64::INFINITY, element_tri: None };
+    let mut c = Critical {
+        element: f64::INFINITY,
+        contact: f64::INFINITY,
+        element_tri: None,
+    };
     for &t in &s.active_tris {
         let t = t as usize;
         let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
@@ -35,7 +39,9 @@ pub fn critical(s: &Solver) -> Critical {
             c.element_tri = Some(t as u32);
         }
         if m.surface_edges[t] != 0 {
-            c.contact = c.contact.min(ts::contact_critical_dt(h, mat.density, s.law.pn));
+            c.contact = c
+                .contact
+                .min(ts::contact_critical_dt(h, mat.density, s.law.pn));
         }
     }
     c

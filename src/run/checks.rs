@@ -1,0 +1,175 @@
+//! Stability checks every `check_every` steps: NaN or infinite values, inverted elements (every
+//! step), energy growing without work, overlap deeper than half an element, a body leaving the
+//! domain. Each stops the run with exit code 1 and says what, when and where.
+
+use crate::case::Stage;
+use crate::error::RunError;
+use crate::geom::{self, Vec2};
+use crate::solver::{energy, Solver};
+
+/// The region nodes must stay in: the initial bounding box grown by its own size on every side.
+#[derive(Debug, Clone, Copy)]
+pub struct Domain {
+    pub lo: Vec2,
+    pub hi: Vec2,
+}
+
+impl Domain {
+    pub fn of(s: &Solver) -> Domain {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &s.model.x {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let size = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+        Domain {
+            lo: [lo[0] - size, lo[1] - size],
+            hi: [hi[0] + size, hi[1] + size],
+        }
+    }
+}
+
+pub fn located(s: &Solver, stage: &Stage, what: String, location: String) -> RunError {
+    RunError::Unstable {
+        stage: stage.name.clone(),
+        step: s.step_count,
+        time: s.time,
+        what,
+        location,
+    }
+}
+
+pub fn where_tri(s: &Solver, t: u32) -> String {
+    let m = &s.model;
+    let b = &m.bodies[m.tri_body[t as usize] as usize];
+    let x = m.tri_x(t as usize);
+    let c = [
+        (x[0][0] + x[1][0] + x[2][0]) / 3.0,
+        (x[0][1] + x[1][1] + x[2][1]) / 3.0,
+    ];
+    format!(
+        "body '{}' (particle {}), element {t} at ({:.4}, {:.4}) m",
+        b.name, b.id, c[0], c[1]
+    )
+}
+
+fn where_node(s: &Solver, n: usize) -> String {
+    let m = &s.model;
+    let b = &m.bodies[m.node_body[n] as usize];
+    format!(
+        "body '{}' (particle {}), node {n} at ({:.4e}, {:.4e}) m",
+        b.name, b.id, m.x[n][0], m.x[n][1]
+    )
+}
+
+/// Kinetic + strain + contact energy.
+pub fn total_energy(s: &Solver) -> f64 {
+    energy::kinetic(s) + energy::strain(s) + energy::contact(s)
+}
+
+/// Deepest overlap of the last step relative to the diameter of the smaller non-wall body.
+pub fn max_relative_overlap(s: &Solver) -> f64 {
+    let m = &s.model;
+    let mut worst: f64 = 0.0;
+    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
+        if !r.out.touching {
+            continue;
+        }
+        let (ba, bb) = (
+            m.tri_body[p.a as usize] as usize,
+            m.tri_body[p.b as usize] as usize,
+        );
+        let d = [ba, bb]
+            .iter()
+            .filter(|&&b| !s.kinematic[b])
+            .map(|&b| s.body_diameter[b])
+            .fold(f64::INFINITY, f64::min);
+        if d.is_finite() {
+            worst = worst.max(r.out.depth / d);
+        }
+    }
+    worst
+}
+
+/// Σ overlap area of every candidate pair / solid area of the free bodies.
+pub fn overlap_area_fraction(s: &Solver) -> f64 {
+    let m = &s.model;
+    let overlap: f64 = s
+        .pairs
+        .iter()
+        .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
+        .sum();
+    let solid: f64 = s
+        .active_tris
+        .iter()
+        .map(|&t| {
+            let x = m.tri_x(t as usize);
+            geom::tri_area(x[0], x[1], x[2])
+        })
+        .sum();
+    if solid > 0.0 {
+        overlap / solid
+    } else {
+        0.0
+    }
+}
+
+/// The periodic checks. `growing`: particles are still being inflated (overlap and energy
+/// growth are expected then).
+pub fn check(
+    s: &Solver,
+    stage: &Stage,
+    domain: &Domain,
+    e_ref: f64,
+    work: f64,
+    growing: bool,
+) -> Result<(), RunError> {
+    let m = &s.model;
+    for n in 0..m.x.len() {
+        let (x, v) = (m.x[n], m.v[n]);
+        if !(x[0].is_finite() && x[1].is_finite() && v[0].is_finite() && v[1].is_finite()) {
+            return Err(located(
+                s,
+                stage,
+                "non-finite position or velocity".into(),
+                where_node(s, n),
+            ));
+        }
+        if x[0] < domain.lo[0] || x[1] < domain.lo[1] || x[0] > domain.hi[0] || x[1] > domain.hi[1]
+        {
+            return Err(located(
+                s,
+                stage,
+                "a body left the domain (the initial extent grown by its size on every side)"
+                    .into(),
+                where_node(s, n),
+            ));
+        }
+    }
+    if growing {
+        return Ok(());
+    }
+    if let Some((a, b)) = s.max_depth_pair {
+        let h = |t: u32| {
+            let x = m.tri_x(t as usize);
+            geom::min_altitude(x[0], x[1], x[2])
+        };
+        let hmin = h(a).min(h(b));
+        if s.max_depth > 0.5 * hmin {
+            return Err(located(
+                s,
+                stage,
+                format!("overlap {:.3e} m deeper than half the element size ({:.3e} m): the time step or the loading rate is too large, or the penalty too small", s.max_depth, hmin),
+                format!("{} and {}", where_tri(s, a), where_tri(s, b)),
+            ));
+        }
+    }
+    let e = total_energy(s);
+    let allowed = 2.0 * (e_ref.max(0.0) + work.max(0.0)) + 1e-12;
+    if e > allowed && e > 10.0 * (e_ref.abs() + work.abs()) + 1e-9 {
+        return Err(located(s, stage, format!("energy grew without work: {e:.4e} J/m against {:.4e} J/m at the stage start plus work {work:.4e} J/m", e_ref), "whole model".into()));
+    }
+    Ok(())
+}

@@ -1,0 +1,139 @@
+//! `fdem run`: generate the sample, then run the case's stages in order, writing frames, CSV
+//! files and `summary.json`.
+
+pub mod checks;
+pub mod modulus;
+pub mod progress;
+pub mod record;
+pub mod stage;
+
+use crate::app;
+use crate::case::Case;
+use crate::cli::CaseArgs;
+use crate::contact::ContactLaw;
+use crate::error::Failure;
+use crate::model::Model;
+use crate::scene::{BodyKind, Scene};
+use crate::solver::{Inflation, Solver};
+use serde_json::json;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// The contact law of a case: penalties and μ = tan(friction angle).
+pub fn contact_law(case: &Case) -> ContactLaw {
+    ContactLaw {
+        pn: case.contact.normal_penalty,
+        pt: case.contact.tangential_penalty,
+        mu: case.contact.friction_angle.tan(),
+    }
+}
+
+/// A solver for a built scene (the generated particles are registered for gradual inflation).
+pub fn solver_for(case: &Case, scene: &Scene) -> Solver {
+    let model = Model::from_scene(case, scene);
+    let mut s = Solver::new(model, contact_law(case));
+    if let Some(rep) = &scene.sample {
+        let (bodies, centres) = scene
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| matches!(b.kind, BodyKind::Particle { .. }))
+            .map(|(i, b)| (i as u32, b.centre))
+            .unzip();
+        s.inflation = Some(Inflation {
+            lambda: rep.lambda,
+            bodies,
+            centres,
+            first: true,
+        });
+    }
+    s
+}
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+pub fn run(args: &CaseArgs) -> Result<(), Failure> {
+    let case = app::load_case(args)?;
+    if case.stages.is_empty() {
+        return Err(crate::error::CaseError {
+            file: Some(case.source.file.clone()),
+            ..crate::error::CaseError::new(
+                "the case has no [[stage]]: add stages (settle, relax, compress or dynamic) to run",
+            )
+        }
+        .into());
+    }
+    let pool = app::pool(case.run.threads);
+    pool.install(|| run_case(&case, args.quiet))
+}
+
+fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let scene = crate::scene::build(case)?;
+    let mut solver = solver_for(case, &scene);
+    // refuse a fixed time step above any stage's critical estimate before writing anything
+    for st in &case.stages {
+        let mut probe = Solver::new(solver.model.clone(), solver.law);
+        probe.set_motion(stage::stage_motion(&probe, st));
+        stage::time_step(case, &probe, st)?;
+    }
+    app::prepare_output(case)?;
+    app::write_sample(case, &scene)?;
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    let history: Vec<usize> = case
+        .output
+        .body_history
+        .iter()
+        .filter_map(|n| solver.model.body_index(n))
+        .collect();
+    let mut ctx = stage::Context {
+        case,
+        records: record::Records::new(&case.run.output, &case.run.name, &case.output.fields),
+        history,
+        interrupted: &INTERRUPTED,
+        domain: checks::Domain::of(&solver),
+        next_frame: (case.output.frame_every > 0.0).then_some(0.0),
+        global_step: 0,
+        quiet,
+        progress: progress::Progress::new(quiet),
+    };
+    let mut summary = app::summary_head(case, &scene);
+    let mut stages = Vec::new();
+    ctx.records.frame(&solver)?;
+    let mut outcome = Ok(());
+    for st in &case.stages {
+        match stage::run_stage(&mut solver, st, &mut ctx) {
+            Ok(v) => {
+                ctx.progress.line(&format!(
+                    "stage {}: {} steps, ended by {}, {:.1} s",
+                    st.name,
+                    v["steps"],
+                    v["ended_by"].as_str().unwrap_or(""),
+                    v["wall_seconds"].as_f64().unwrap_or(0.0)
+                ));
+                stages.push(v);
+            }
+            Err(e) => {
+                outcome = Err(e);
+                break;
+            }
+        }
+    }
+    // last frame (unless one was just taken at this time)
+    if ctx.records.frames.last().map(|f| f.0) != Some(solver.time) {
+        ctx.records.frame(&solver)?;
+    }
+    summary["stages"] = json!(stages);
+    summary["total_wall_seconds"] = json!(t0.elapsed().as_secs_f64());
+    if let Err(e) = &outcome {
+        summary["error"] = json!(e.to_string());
+    }
+    ctx.records
+        .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
+    if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
+        summary["constrained_modulus"] = st["constrained_modulus"].clone();
+        summary["k0"] = st["k0"].clone();
+    }
+    app::write_summary(case, &summary)?;
+    outcome
+}

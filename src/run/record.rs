@@ -1,0 +1,183 @@
+//! What a run records while it steps: `energy.csv`, `bodies.csv`, `stress_strain.csv` rows
+//! (kept in memory, written whole at the end or at an interruption) and VTU frames with their
+//! `.pvd` collection (each frame written atomically as it is taken).
+
+use crate::error::RunError;
+use crate::fem::element;
+use crate::output::{atomic, vtu};
+use crate::solver::energy::EnergyRow;
+use crate::solver::Solver;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Shortest round-trip representation: CSV values are exact and byte-stable.
+pub fn num(x: f64) -> String {
+    format!("{x:e}")
+}
+
+pub struct Records {
+    pub dir: PathBuf,
+    pub name: String,
+    pub fields: Vec<String>,
+    pub energy: String,
+    pub bodies: String,
+    pub stress: String,
+    pub frames: Vec<(f64, String)>,
+}
+
+impl Records {
+    pub fn new(dir: &Path, name: &str, fields: &[String]) -> Records {
+        Records {
+            dir: dir.to_path_buf(),
+            name: name.to_string(),
+            fields: fields.to_vec(),
+            energy: "step,time,kinetic,strain,contact,work,dissipated\n".into(),
+            bodies: "step,time,body,x,y,vx,vy,rotation,fx,fy\n".into(),
+            stress: String::new(),
+            frames: Vec::new(),
+        }
+    }
+
+    pub fn energy_row(&mut self, step: u64, time: f64, e: &EnergyRow) {
+        let _ = writeln!(
+            self.energy,
+            "{step},{},{},{},{},{},{}",
+            num(time),
+            num(e.kinetic),
+            num(e.strain),
+            num(e.contact),
+            num(e.work),
+            num(e.dissipated)
+        );
+    }
+
+    /// One row per listed body: centroid, mass-weighted velocity, rotation (mass-weighted mean
+    /// angle of the nodes about the centroid relative to the start), contact force.
+    pub fn body_rows(&mut self, s: &Solver, step: u64, bodies: &[usize]) {
+        let forces = s.body_forces();
+        let m = &s.model;
+        for &b in bodies {
+            let info = &m.bodies[b];
+            let (mut mx, mut my, mut mvx, mut mvy, mut mt) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let (mut rx, mut ry) = (0.0, 0.0);
+            for n in info.nodes.clone() {
+                let n = n as usize;
+                let w = m.mass[n];
+                mt += w;
+                mx += w * m.x[n][0];
+                my += w * m.x[n][1];
+                mvx += w * m.v[n][0];
+                mvy += w * m.v[n][1];
+                rx += w * m.x_ref[n][0];
+                ry += w * m.x_ref[n][1];
+            }
+            let (cx, cy, c0x, c0y) = (mx / mt, my / mt, rx / mt, ry / mt);
+            // rotation: angle of Σ w (r0 × r) , Σ w (r0 · r) — the best-fit rigid rotation
+            let (mut sn, mut cs) = (0.0, 0.0);
+            for n in info.nodes.clone() {
+                let n = n as usize;
+                let w = m.mass[n];
+                let r0 = [m.x_ref[n][0] - c0x, m.x_ref[n][1] - c0y];
+                let r = [m.x[n][0] - cx, m.x[n][1] - cy];
+                sn += w * (r0[0] * r[1] - r0[1] * r[0]);
+                cs += w * (r0[0] * r[0] + r0[1] * r[1]);
+            }
+            let f = forces[b];
+            let _ = writeln!(
+                self.bodies,
+                "{step},{},{},{},{},{},{},{},{},{}",
+                num(s.time),
+                info.name,
+                num(cx),
+                num(cy),
+                num(mvx / mt),
+                num(mvy / mt),
+                num(sn.atan2(cs)),
+                num(f[0]),
+                num(f[1])
+            );
+        }
+    }
+
+    /// Writes one VTU frame with the requested fields and updates the `.pvd` collection.
+    pub fn frame(&mut self, s: &Solver) -> Result<(), RunError> {
+        let idx = self.frames.len();
+        let rel = format!("frames/{}_{idx:06}.vtu", self.name);
+        std::fs::create_dir_all(self.dir.join("frames"))
+            .map_err(|e| RunError::io("cannot create the frames folder", e))?;
+        let m = &s.model;
+        let want = |f: &str| self.fields.iter().any(|x| x == f);
+        let mut cell = Vec::new();
+        let mut point = Vec::new();
+        if want("particle") {
+            cell.push(vtu::Field::I32(
+                "particle",
+                m.tri_body
+                    .iter()
+                    .map(|&b| m.bodies[b as usize].id)
+                    .collect(),
+            ));
+        }
+        if want("stress") || want("principal") {
+            let nt = m.tri.len();
+            let mut st = vec![0.0; 3 * nt];
+            let (mut s1, mut s3) = (vec![0.0; nt], vec![0.0; nt]);
+            for &t in &s.active_tris {
+                let t = t as usize;
+                let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+                if let Ok((sig, _)) =
+                    element::stress(&m.tri_x(t), &m.tri_v(t), &m.inv_x0[t], mat.lame, mat.eta)
+                {
+                    // compression positive
+                    let (sxx, syy, sxy) = (-sig[0], -sig[1], -sig[2]);
+                    st[3 * t..3 * t + 3].copy_from_slice(&[sxx, syy, sxy]);
+                    let c = 0.5 * (sxx + syy);
+                    let r = (0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy).sqrt();
+                    s1[t] = c + r;
+                    s3[t] = c - r;
+                }
+            }
+            if want("stress") {
+                cell.push(vtu::Field::F64("stress", 3, st));
+            }
+            if want("principal") {
+                cell.push(vtu::Field::F64("sigma1", 1, s1));
+                cell.push(vtu::Field::F64("sigma3", 1, s3));
+            }
+        }
+        if want("velocity") {
+            point.push(vtu::Field::F64(
+                "velocity",
+                3,
+                m.v.iter().flat_map(|v| [v[0], v[1], 0.0]).collect(),
+            ));
+        }
+        if want("displacement") {
+            point.push(vtu::Field::F64(
+                "displacement",
+                3,
+                m.x.iter()
+                    .zip(&m.x_ref)
+                    .flat_map(|(x, r)| [x[0] - r[0], x[1] - r[1], 0.0])
+                    .collect(),
+            ));
+        }
+        vtu::write_triangles(&self.dir.join(&rel), &m.x, &m.tri, cell, point)?;
+        self.frames.push((s.time, rel));
+        vtu::write_pvd(&self.dir.join(format!("{}.pvd", self.name)), &self.frames)
+    }
+
+    /// Writes the CSV files (atomically).
+    pub fn flush(&self, energy: bool, bodies: bool) -> Result<(), RunError> {
+        if energy {
+            atomic::write(&self.dir.join("energy.csv"), self.energy.as_bytes())?;
+        }
+        if bodies {
+            atomic::write(&self.dir.join("bodies.csv"), self.bodies.as_bytes())?;
+        }
+        if !self.stress.is_empty() {
+            atomic::write(&self.dir.join("stress_strain.csv"), self.stress.as_bytes())?;
+        }
+        Ok(())
+    }
+}

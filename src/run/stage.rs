@@ -1,0 +1,343 @@
+//! One stage: its motions, its time step, the step loop with checks, records and stop criteria.
+//!
+//! * `settle` — the walls hold; the particles grow from their shrunken size to the inflated one
+//!   (eq. 21) over `inflation_steps` steps (reference and current geometry scaled together, so
+//!   growth itself strains nothing), velocities are reset every `velocity_reset_every` steps, and
+//!   the stage ends when the deepest overlap relative to its particle's diameter is below
+//!   `until_max_overlap`.
+//! * `relax` — the top platen is lifted clear of the sample; the stage ends when the kinetic
+//!   energy falls below `until_kinetic_ratio` × its peak.
+//! * `compress` — bottom, left, right fixed; the top platen is first lowered onto the sample's
+//!   highest point, then moves down at `platen_velocity` until `until_strain`.
+//! * `dynamic` — the bodies' own motions with the stage's overrides, for `duration` or
+//!   `max_steps`.
+
+use super::checks::{self, Domain};
+use super::record::{num, Records};
+use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
+use crate::error::Failure;
+use crate::scene::BodyKind;
+use crate::solver::energy::EnergyRow;
+use crate::solver::{timestep, Solver, StepSettings};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// What the rest of the run needs to know about the stages so far.
+pub struct Context<'a> {
+    pub case: &'a Case,
+    pub records: Records,
+    pub history: Vec<usize>,
+    pub interrupted: &'a AtomicBool,
+    pub domain: Domain,
+    /// Simulated time of the next frame (None = frames only at stage ends).
+    pub next_frame: Option<f64>,
+    pub global_step: u64,
+    pub quiet: bool,
+    pub progress: super::progress::Progress,
+}
+
+/// The motions a stage gives the bodies.
+pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
+    let m = &s.model;
+    let mut motion: Vec<Motion> = m.bodies.iter().map(|b| b.motion).collect();
+    for (i, b) in m.bodies.iter().enumerate() {
+        match (&stage.kind, b.kind, b.name.as_str()) {
+            (StageKind::Settle { .. } | StageKind::Relax { .. }, BodyKind::Wall, _) => {
+                motion[i] = Motion::Fixed
+            }
+            (
+                StageKind::Compress {
+                    platen_velocity, ..
+                },
+                BodyKind::Wall,
+                "top",
+            ) => motion[i] = Motion::Velocity([0.0, -platen_velocity]),
+            (StageKind::Compress { .. }, BodyKind::Wall, _) => motion[i] = Motion::Fixed,
+            _ => {}
+        }
+    }
+    for (name, mo) in &stage.motion {
+        if let Some(i) = m.body_index(name) {
+            motion[i] = *mo;
+        }
+    }
+    motion
+}
+
+/// The stage's time step: `safety` × the critical step, or the fixed one (refused above the critical).
+pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
+    let crit = timestep::critical(s).min();
+    match case.solver.time_step {
+        TimeStep::Auto if crit.is_finite() => Ok(case.solver.safety * crit),
+        TimeStep::Auto => Ok(1e-4), // nothing deformable: any step is stable
+        TimeStep::Fixed(dt) if dt > crit => Err(case
+            .source
+            .error("solver.time_step", format!("{dt:e} s is above the critical time step estimate {crit:.3e} s of stage '{}'; use at most that, or \"auto\"", stage.name))
+            .into()),
+        TimeStep::Fixed(dt) => Ok(dt),
+    }
+}
+
+fn extent(s: &Solver, body: usize, axis: usize) -> (f64, f64) {
+    let b = &s.model.bodies[body];
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for n in b.nodes.clone() {
+        let v = s.model.x[n as usize][axis];
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    (lo, hi)
+}
+
+/// Highest point of the free bodies.
+fn sample_top(s: &Solver) -> f64 {
+    s.free_nodes
+        .iter()
+        .map(|&n| s.model.x[n as usize][1])
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Runs one stage; returns its summary entry.
+pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Value, Failure> {
+    let case = ctx.case;
+    let wall0 = Instant::now();
+    let timers0 = s.timers;
+    s.set_motion(stage_motion(s, stage));
+    let dt = time_step(case, s, stage)?;
+    let top = s.model.body_index("top");
+    let idx = |n: &str| s.model.body_index(n);
+    // stage-specific set-up
+    let mut platen = None; // (top, bottom, left, right, width, h0)
+    let mut growth: Option<(f64, f64)> = None; // (current scale, per-step factor)
+    match &stage.kind {
+        StageKind::Relax { .. } => {
+            if let Some(t) = top {
+                let gap = 0.05 * (extent(s, t, 1).1 - extent(s, t, 1).0).max(1e-3);
+                let lift = (sample_top(s) - extent(s, t, 1).0).max(0.0) + gap;
+                s.translate_body(t, [0.0, lift]);
+            }
+        }
+        StageKind::Compress { .. } => {
+            let (t, b, l, r) = (
+                idx("top").unwrap(),
+                idx("bottom").unwrap(),
+                idx("left").unwrap(),
+                idx("right").unwrap(),
+            );
+            let drop = extent(s, t, 1).0 - sample_top(s);
+            if drop > 0.0 && sample_top(s).is_finite() {
+                s.translate_body(t, [0.0, -drop]);
+            }
+            let width = extent(s, r, 0).0 - extent(s, l, 0).1;
+            let h0 = extent(s, t, 1).0 - extent(s, b, 1).1;
+            platen = Some((t, b, l, r, width, h0));
+            ctx.records.stress = "step,time,strain,stress,lateral_stress\n".into();
+        }
+        StageKind::Settle { .. } => {
+            if let Some(n) = stage.inflation_steps.filter(|&n| n > 0) {
+                if let Some(lambda) = s.inflation.as_ref().map(|i| i.lambda) {
+                    let s0 = 1.0 / lambda;
+                    s.scale_particles(s0);
+                    growth = Some((s0, lambda.powf(1.0 / n as f64)));
+                }
+            }
+        }
+        StageKind::Dynamic { .. } => {}
+    }
+    let track = case.output.energy_every > 0;
+    let settings = |dt: f64| StepSettings {
+        dt,
+        gravity: stage.gravity,
+        track_energy: track,
+    };
+    let mut set = settings(if let Some((s0, _)) = growth {
+        dt * s0
+    } else {
+        dt
+    });
+    let start_time = s.time;
+    let mut peak_ke: f64 = 0.0;
+    let mut e_ref = checks::total_energy(s);
+    let work0 = s.ledger.work;
+    let mut steps = 0u64;
+    let mut ended_by = "max_steps";
+    let mut last_stress: (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let mut curve: Vec<(f64, f64)> = Vec::new();
+    let record_stress = |s: &Solver,
+                         steps: u64,
+                         ctx: &mut Context,
+                         curve: &mut Vec<(f64, f64)>|
+     -> (f64, f64, f64) {
+        let (t, _b, l, r, width, h0) = platen.unwrap();
+        let f = s.body_forces();
+        let disp = s.platen_travel;
+        let strain = disp / h0;
+        let stress = f[t][1] / width;
+        let h = h0 - disp;
+        let lateral = 0.5 * (f[r][0] - f[l][0]) / h;
+        let _ = writeln!(
+            ctx.records.stress,
+            "{},{},{},{},{}",
+            ctx.global_step,
+            num(s.time),
+            num(strain),
+            num(stress),
+            num(lateral)
+        );
+        curve.push((strain, stress));
+        let _ = steps;
+        (strain, stress, lateral)
+    };
+    s.platen_travel = 0.0;
+    if platen.is_some() {
+        last_stress = record_stress(s, 0, ctx, &mut curve);
+    }
+    ctx.progress.start_stage(&stage.name, stage.max_steps);
+    loop {
+        if let Some((scale, k)) = growth {
+            let next = (scale * k).min(1.0);
+            s.scale_particles(next / scale);
+            set.dt = dt * next; // the critical step scales with the element size
+            growth = if next >= 1.0 { None } else { Some((next, k)) };
+            if growth.is_none() {
+                // full size: displacements count from here
+                s.model.x_ref = s.model.x.clone();
+                set.dt = dt;
+                e_ref = checks::total_energy(s);
+            }
+        }
+        s.step(&set);
+        steps += 1;
+        ctx.global_step += 1;
+        if let StageKind::Compress {
+            platen_velocity, ..
+        } = stage.kind
+        {
+            s.platen_travel += platen_velocity * set.dt;
+        }
+        if let Some((t, j)) = s.inverted {
+            return Err(checks::located(
+                s,
+                stage,
+                format!("inverted element (J = {j:.3e})"),
+                checks::where_tri(s, t),
+            )
+            .into());
+        }
+        if stage.velocity_reset_every > 0 && steps % stage.velocity_reset_every == 0 {
+            s.reset_velocities();
+        }
+        if steps % case.solver.check_every == 0 {
+            checks::check(
+                s,
+                stage,
+                &ctx.domain,
+                e_ref,
+                s.ledger.work - work0,
+                growth.is_some(),
+            )?;
+        }
+        if track && ctx.global_step % case.output.energy_every == 0 {
+            let row = EnergyRow::of(s);
+            ctx.records.energy_row(ctx.global_step, s.time, &row);
+        }
+        if !ctx.history.is_empty() && steps % stage.record_every == 0 {
+            let hist = ctx.history.clone();
+            ctx.records.body_rows(s, ctx.global_step, &hist);
+        }
+        if let Some(t) = ctx.next_frame {
+            if s.time >= t {
+                ctx.records.frame(s)?;
+                ctx.next_frame = Some(t + case.output.frame_every);
+            }
+        }
+        // stop criteria
+        let done = match &stage.kind {
+            StageKind::Settle { until_max_overlap } => {
+                growth.is_none()
+                    && steps % 100 == 0
+                    && checks::max_relative_overlap(s) < *until_max_overlap
+            }
+            StageKind::Relax {
+                until_kinetic_ratio,
+            } => {
+                let ke = crate::solver::energy::kinetic(s);
+                peak_ke = peak_ke.max(ke);
+                steps % 100 == 0
+                    && steps >= 1000
+                    && peak_ke > 0.0
+                    && ke < until_kinetic_ratio * peak_ke
+            }
+            StageKind::Compress { until_strain, .. } => {
+                if steps % stage.record_every == 0 {
+                    last_stress = record_stress(s, steps, ctx, &mut curve);
+                }
+                s.platen_travel / platen.unwrap().5 >= *until_strain
+            }
+            StageKind::Dynamic { duration: Some(d) } => s.time - start_time >= d - 0.5 * set.dt,
+            StageKind::Dynamic { duration: None } => false,
+        };
+        if done {
+            ended_by = match stage.kind {
+                StageKind::Compress { .. } => "until_strain",
+                StageKind::Dynamic { .. } => "duration",
+                _ => "criterion",
+            };
+            break;
+        }
+        if steps >= stage.max_steps {
+            break;
+        }
+        if ctx.interrupted.load(Ordering::Relaxed) {
+            return Err(Failure::Interrupted);
+        }
+        ctx.progress.update(steps, s.time);
+    }
+    if platen.is_some() && steps % stage.record_every != 0 {
+        last_stress = record_stress(s, steps, ctx, &mut curve);
+    }
+    ctx.progress.finish();
+    let wall = wall0.elapsed().as_secs_f64();
+    let tris = s.active_tris.len() as f64;
+    let t = s.timers;
+    let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
+    let mut v = json!({
+        "name": stage.name,
+        "kind": stage.kind.word(),
+        "steps": steps,
+        "time_step": set.dt,
+        "sim_time": s.time - start_time,
+        "wall_seconds": wall,
+        "element_steps_per_second": if wall > 0.0 { tris * steps as f64 / wall } else { 0.0 },
+        "ended_by": ended_by,
+        "phase_seconds": {
+            "element": phase(t.element, timers0.element),
+            "detection": phase(t.detection, timers0.detection),
+            "contact": phase(t.contact, timers0.contact),
+            "integration": phase(t.integration, timers0.integration),
+        },
+        "contact_pairs": s.pairs.len(),
+        "detections": s.detections,
+    });
+    if let StageKind::Settle { .. } = stage.kind {
+        v["max_relative_overlap"] = json!(checks::max_relative_overlap(s));
+        v["overlap_area_fraction"] = json!(checks::overlap_area_fraction(s));
+    }
+    if platen.is_some() {
+        let fit = super::modulus::fit(&curve);
+        v["constrained_modulus"] = json!(fit.as_ref().map(|f| f.modulus));
+        v["modulus_strain_range"] = json!(fit.as_ref().map(|f| [f.strain_lo, f.strain_hi]));
+        v["k0"] = json!(if last_stress.1.abs() > 0.0 {
+            last_stress.2 / last_stress.1
+        } else {
+            0.0
+        });
+        v["final_stress"] = json!(last_stress.1);
+        v["final_lateral_stress"] = json!(last_stress.2);
+        v["final_strain"] = json!(last_stress.0);
+    }
+    Ok(v)
+}
