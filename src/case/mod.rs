@@ -19,6 +19,13 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Case, crate::error::CaseErro
     validate::validate(src, raw)
 }
 
+/// Parses and validates a case held in memory (verification problems, tests); `name` stands in
+/// for the file name in messages and relative paths.
+pub fn from_text(name: &str, text: &str) -> Result<Case, crate::error::CaseError> {
+    let (src, raw) = load::parse_raw(Path::new(name), text, &[])?;
+    validate::validate(src, raw)
+}
+
 #[derive(Debug, Clone)]
 pub struct Case {
     pub source: Source,

@@ -91,7 +91,7 @@ fn friction_ordering(
         let h = hits[i];
         let l = len_c[(i + 2) % 3];
         let f_n = law.pn * l * h.i0;
-        if !(f_n > 0.0) {
+        if f_n.is_nan() || f_n <= 0.0 {
             slip[i] = 0.0;
             continue;
         }
@@ -105,7 +105,8 @@ fn friction_ordering(
             wa * lam[i][2] + sm * lam[j][2],
         ];
         let d = c.e[(i + 2) % 3];
-        let et = [d[0] / l, d[1] / l];
+        let inv_l = 1.0 / l;
+        let et = [d[0] * inv_l, d[1] * inv_l];
         let vrel = [
             wa * vc[i][0] + sm * vc[j][0]
                 - (lm[0] * vt[0][0] + lm[1] * vt[1][0] + lm[2] * vt[2][0]),
@@ -121,8 +122,8 @@ fn friction_ordering(
         } else {
             2
         };
-        let h_t = t.a2 / len_t[k];
-        let kt = 3.0 * law.pt * h.len() * l / h_t;
+        // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
+        let kt = 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2;
         let r = coulomb(s, kt, law.mu * f_n);
         slip[i] = r.slip;
         out.dissipated += r.dissipated;

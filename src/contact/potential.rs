@@ -11,7 +11,7 @@
 //! *Contactor nodes.* Moving $C$ only moves $\Omega$'s boundary along $\partial C$, so
 //! $f_{c_j} = -p_n\int_{\partial C\cap T}N_j\,\varphi_t\,n_c\,d\Gamma$ (theory.md §2.1: the area
 //! integral turned into a boundary integral). On contactor edge $A\to B$ (length $L$, parameter
-//! $s\in[0,1]$) the target barycentrics are affine, $\lambda_k(s) = (1-s)\lambda_k(A) + s\lambda_k(B)$.
+//! $0 \le s \le 1$) the target barycentrics are affine, $\lambda_k(s) = (1-s)\lambda_k(A) + s\lambda_k(B)$.
 //! The edge is clipped to $[s_0, s_1]$ where all $\lambda_k\ge 0$; between the breakpoints where
 //! two $\lambda$'s are equal, $\varphi_t$ is linear, so trapezoid sums give exactly
 //! $I_0 = \int\varphi_t\,ds$ and $I_1 = \int\varphi_t\,s\,ds$. The edge load $p_nLI_0$ points along
@@ -129,42 +129,62 @@ pub(crate) fn clip_integrate(la: &[f64; 3], lb: &[f64; 3]) -> EdgeHit {
         s0 = if a < 0.0 { s0.max(t) } else { s0 };
         s1 = if b < 0.0 { s1.min(t) } else { s1 };
     }
-    if outside || !(s1 > s0) {
+    if outside || s1 <= s0 {
         return EdgeHit::default();
     }
     let d = [lb[0] - la[0], lb[1] - la[1], lb[2] - la[2]];
-    // s where λ_i = λ_j, kept if strictly inside (s0, s1), else parked at s1 (zero-width piece);
-    // NaN (parallel pair) fails the test and is parked too
+    let line = |k: usize, s: f64| la[k] + s * d[k];
+    let phi = |s: f64| line(0, s).min(line(1, s)).min(line(2, s)).max(0.0);
+    let argmin = |s: f64| {
+        let v = [line(0, s), line(1, s), line(2, s)];
+        if v[0] <= v[1] && v[0] <= v[2] {
+            0
+        } else if v[1] <= v[2] {
+            1
+        } else {
+            2
+        }
+    };
+    // s where lines i and j meet, clamped to the clipped range (NaN for parallel lines → s1)
     let meet = |i: usize, j: usize| {
         let num = la[i] - la[j];
         let s = num / (num - (lb[i] - lb[j]));
-        if s > s0 && s < s1 {
-            s
+        if s >= s0 {
+            s.min(s1)
+        } else if s < s0 {
+            s0
         } else {
             s1
         }
     };
-    let (mut c0, mut c1, mut c2) = (meet(0, 1), meet(1, 2), meet(2, 0));
-    // sorting network (min/max, no branches)
-    (c0, c1) = (c0.min(c1), c0.max(c1));
-    (c1, c2) = (c1.min(c2), c1.max(c2));
-    (c0, c1) = (c0.min(c1), c0.max(c1));
-    let phi = |s: f64| {
-        (la[0] + s * d[0])
-            .min(la[1] + s * d[1])
-            .min(la[2] + s * d[2])
-            .max(0.0)
-    };
-    let pts = [s0, c0, c1, c2, s1];
-    let mut fa = phi(s0);
+    // Lower envelope of three lines: the line minimal at both ends is minimal throughout (the
+    // envelope is concave); otherwise one kink where the end lines meet, or two through the
+    // third line. Values at the breakpoints are taken from the envelope itself.
+    let (m0, m1) = (argmin(s0), argmin(s1));
+    let (f0, f1) = (phi(s0), phi(s1));
     let (mut i0, mut i1) = (0.0, 0.0);
-    for w in 0..4 {
-        let (sa, sb) = (pts[w], pts[w + 1]);
-        let fb = phi(sb);
+    let mut piece = |sa: f64, fa: f64, sb: f64, fb: f64| {
         let h = sb - sa;
         i0 += h * (fa + fb);
         i1 += h * (fa * (2.0 * sa + sb) + fb * (sa + 2.0 * sb));
-        fa = fb;
+    };
+    if m0 == m1 {
+        piece(s0, f0, s1, f1);
+    } else {
+        let m2 = 3 - m0 - m1;
+        let sx = meet(m0, m1);
+        if line(m2, sx) >= line(m0, sx) {
+            let fx = phi(sx);
+            piece(s0, f0, sx, fx);
+            piece(sx, fx, s1, f1);
+        } else {
+            let (p, q) = (meet(m0, m2), meet(m2, m1));
+            let (p, q) = (p.min(q), p.max(q));
+            let (fp, fq) = (phi(p), phi(q));
+            piece(s0, f0, p, fp);
+            piece(p, fp, q, fq);
+            piece(q, fq, s1, f1);
+        }
     }
     // φ = 3 min λ; trapezoid ½ and the 1/6 of the first moment folded in
     EdgeHit {
@@ -246,6 +266,7 @@ impl PairGeom {
 /// Normal forces of one ordering (contactor `c` with target barycentrics `lam` of its nodes,
 /// target `t`), added into `fc`, `ft`. `hc`: the contactor's clipped edges, `ht`: the target's
 /// edges clipped to the contactor (for $|\Omega|$). Returns $E_t = p_n\int_\Omega\varphi_t\,dA$.
+#[allow(clippy::too_many_arguments)]
 #[inline]
 pub(crate) fn normal_ordering(
     c: &Tri,
@@ -261,7 +282,7 @@ pub(crate) fn normal_ordering(
     let mut bnd = 0.0; // ∮ φ_t (P−g)·n + ½ ∮_{∂C∩T} (P−g)·n
     for i in 0..3 {
         let h = hc[i];
-        if !(h.s1 > h.s0) {
+        if h.s1 <= h.s0 {
             continue;
         }
         let j = (i + 1) % 3;
@@ -419,12 +440,10 @@ pub fn pair_energy(xa: &[Vec2; 3], xb: &[Vec2; 3], pn: f64) -> f64 {
 /// Signed distances $\lambda_k h_k$ of the barycentrics `l` w.r.t. `t` (edge lengths `len`).
 #[inline]
 pub(crate) fn depth_of(l: &[[f64; 3]; 3], t: &Tri, len: &[f64; 3]) -> f64 {
+    let h = [t.a2 / len[0], t.a2 / len[1], t.a2 / len[2]];
     let mut best = 0.0f64;
     for lj in l {
-        let d = (lj[0] * t.a2 / len[0])
-            .min(lj[1] * t.a2 / len[1])
-            .min(lj[2] * t.a2 / len[2]);
-        best = best.max(d);
+        best = best.max((lj[0] * h[0]).min(lj[1] * h[1]).min(lj[2] * h[2]));
     }
     best
 }

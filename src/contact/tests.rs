@@ -154,6 +154,44 @@ fn clipped_integral_matches_quadrature() {
     assert!((hit.i1 - q1).abs() < 1e-8, "{} {}", hit.i1, q1);
 }
 
+#[test]
+fn clipped_integrals_match_quadrature_for_random_edges() {
+    // exercises the one-, two- and three-piece envelope branches, clipping on either end,
+    // and an edge along a median (two barycentrics equal everywhere)
+    let mut rng = Mix(77);
+    let t = Tri::new(&[[0.0, 0.0], [1.0, 0.0], [0.35, 0.8]]);
+    let g = t.centroid();
+    let mut edges = vec![([0.0, 0.0], [2.0 * g[0], 2.0 * g[1]]), (g, [1.0, 0.0])];
+    for _ in 0..60 {
+        edges.push((
+            [rng.range(-0.3, 1.3), rng.range(-0.3, 1.1)],
+            [rng.range(-0.3, 1.3), rng.range(-0.3, 1.1)],
+        ));
+    }
+    for (a, b) in edges {
+        let hit = clip_integrate(&t.bary(a), &t.bary(b));
+        let n = 100_000;
+        let (mut q0, mut q1) = (0.0, 0.0);
+        for i in 0..n {
+            let s = (i as f64 + 0.5) / n as f64;
+            let l = t.bary([a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+            let phi = 3.0 * l[0].min(l[1]).min(l[2]).max(0.0);
+            q0 += phi / n as f64;
+            q1 += phi * s / n as f64;
+        }
+        assert!(
+            (hit.i0 - q0).abs() < 1e-7,
+            "{a:?} {b:?}: {} vs {q0}",
+            hit.i0
+        );
+        assert!(
+            (hit.i1 - q1).abs() < 1e-7,
+            "{a:?} {b:?}: {} vs {q1}",
+            hit.i1
+        );
+    }
+}
+
 /// $p\int_\Omega(\nabla\varphi_a - \nabla\varphi_b)\,dA$ by rows: on each row the 3 × 3
 /// sub-triangle intersections are x-intervals (exact), rows by the midpoint rule.
 fn brute_force_on_a(a: &[Vec2; 3], b: &[Vec2; 3], rows: usize) -> Vec2 {
@@ -219,7 +257,8 @@ fn total_force_matches_area_integral() {
             .sqrt()
             .max(1e-3 * fmax(&fa, &fb));
         assert!(
-            ((sa[0] - q[0]).powi(2) + (sa[1] - q[1]).powi(2)).sqrt() < 1e-3 * n,
+            // spec asks 1e-3; the row quadrature is good to ~1e-6
+            ((sa[0] - q[0]).powi(2) + (sa[1] - q[1]).powi(2)).sqrt() < 1e-5 * n,
             "kernel {sa:?} vs quadrature {q:?}"
         );
     }
@@ -398,8 +437,7 @@ fn separated_pairs_give_exactly_zero() {
 fn depth_is_deepest_vertex_distance() {
     // a's vertex pokes 0.05 into b through b's top edge (y = 0), far from b's other edges
     let b = [[10.0, 0.0], [-10.0, 0.0], [0.0, -8.0]];
-    let a = [[-1.0, 1.0], [0.0, -0.05], [1.0, 1.0]].map(|p| p);
-    let a = [a[0], a[1], a[2]];
+    let a = [[-1.0, 1.0], [0.0, -0.05], [1.0, 1.0]];
     let a = if area2(&a) > 0.0 {
         a
     } else {

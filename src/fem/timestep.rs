@@ -17,7 +17,7 @@ pub fn element_critical_dt(x0: &[Vec2; 3], lame: Lame, density: f64) -> f64 {
     let lmax = dist(x0[0], x0[1])
         .max(dist(x0[1], x0[2]))
         .max(dist(x0[2], x0[0]));
-    if !(lmax > 0.0) {
+    if lmax.is_nan() || lmax <= 0.0 {
         return 0.0;
     }
     let h_min = 2.0 * area / lmax;

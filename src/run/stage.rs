@@ -17,7 +17,6 @@ use super::record::{num, Records};
 use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
 use crate::error::Failure;
 use crate::scene::BodyKind;
-use crate::solver::energy::EnergyRow;
 use crate::solver::{timestep, Solver, StepSettings};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -152,6 +151,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         dt,
         gravity: stage.gravity,
         track_energy: track,
+        measure: false,
     };
     let mut set = settings(if let Some((s0, _)) = growth {
         dt * s0
@@ -209,6 +209,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
                 e_ref = checks::total_energy(s);
             }
         }
+        set.measure = track && ctx.global_step % case.output.energy_every == 0;
         s.step(&set);
         steps += 1;
         ctx.global_step += 1;
@@ -240,9 +241,8 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
                 growth.is_some(),
             )?;
         }
-        if track && ctx.global_step % case.output.energy_every == 0 {
-            let row = EnergyRow::of(s);
-            ctx.records.energy_row(ctx.global_step, s.time, &row);
+        if let Some((t, row)) = s.last_energy.take() {
+            ctx.records.energy_row(ctx.global_step - 1, t, &row);
         }
         if !ctx.history.is_empty() && steps % stage.record_every == 0 {
             let hist = ctx.history.clone();

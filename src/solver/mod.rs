@@ -73,6 +73,10 @@ pub struct StepSettings {
     pub gravity: Vec2,
     /// Accumulate viscous dissipation and work every step (needed for energy.csv).
     pub track_energy: bool,
+    /// Measure the energy terms synchronously at the start of this step (into
+    /// [`Solver::last_energy`]): strain and contact energy at $x_n$, kinetic energy with
+    /// $v_n = (v_{n-1/2} + v_{n+1/2})/2$ — the leap-frog's own energy, free of the half-step offset.
+    pub measure: bool,
 }
 
 pub struct Solver {
@@ -100,6 +104,8 @@ pub struct Solver {
     pub max_depth_pair: Option<(u32, u32)>,
     /// First inverted element of the last step, if any.
     pub inflation: Option<Inflation>,
+    /// Energy terms measured by the last step with `measure` set, and the time they belong to.
+    pub last_energy: Option<(f64, energy::EnergyRow)>,
     pub inverted: Option<(u32, f64)>,
     /// Platen displacement in the current compress stage (m).
     pub platen_travel: f64,
@@ -140,6 +146,7 @@ impl Solver {
             max_depth: 0.0,
             max_depth_pair: None,
             inflation: None,
+            last_energy: None,
             inverted: None,
             platen_travel: 0.0,
             body_diameter: Vec::new(),

@@ -40,7 +40,27 @@ impl Solver {
         let t2 = Instant::now();
         self.contact_forces(s);
         let t3 = Instant::now();
-        self.integrate(s);
+        let measured = s.measure.then(|| {
+            let contact: f64 = self
+                .pair_out
+                .iter()
+                .map(|r| r.out.potential + r.out.tangential_energy)
+                .sum();
+            (super::energy::strain(self), contact, self.ledger)
+        });
+        let ke = self.integrate(s);
+        if let Some((strain, contact, ledger)) = measured {
+            self.last_energy = Some((
+                self.time,
+                super::energy::EnergyRow {
+                    kinetic: ke,
+                    strain,
+                    contact,
+                    work: ledger.work,
+                    dissipated: ledger.dissipated,
+                },
+            ));
+        }
         let t4 = Instant::now();
         self.timers.element += t1 - t0;
         self.timers.detection += t2 - t1;
@@ -179,21 +199,22 @@ impl Solver {
         self.max_depth_pair = deepest;
     }
 
-    /// Central difference update; kinematic nodes keep their prescribed velocity.
-    fn integrate(&mut self, s: &StepSettings) {
-        let (dt, g) = (s.dt, s.gravity);
+    /// Central difference update; kinematic nodes keep their prescribed velocity. Returns the
+    /// kinetic energy at the step's start, ½Σm((v_old+v_new)/2)², when `s.measure` is set.
+    fn integrate(&mut self, s: &StepSettings) -> f64 {
+        let (dt, g, measure) = (s.dt, s.gravity, s.measure);
         let m = &mut self.model;
         let kin = &self.kinematic;
         let body = &m.node_body;
         let mass = &m.mass;
         let f = &m.f;
-        let parts: Vec<(f64, f64)> =
+        let parts: Vec<(f64, f64, f64)> =
             m.x.par_chunks_mut(NODE_CHUNK)
                 .zip(m.v.par_chunks_mut(NODE_CHUNK))
                 .enumerate()
                 .map(|(c, (xs, vs))| {
                     let base = c * NODE_CHUNK;
-                    let (mut work, mut vmax2) = (0.0, 0.0f64);
+                    let (mut work, mut vmax2, mut ke) = (0.0, 0.0f64, 0.0);
                     for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
                         let n = base + k;
                         if kin[body[n] as usize] {
@@ -201,23 +222,30 @@ impl Solver {
                             work -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
                         } else {
                             let im = 1.0 / mass[n];
+                            let old = *v;
                             v[0] += dt * (f[n][0] * im + g[0]);
                             v[1] += dt * (f[n][1] * im + g[1]);
                             work += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+                            if measure {
+                                let (ax, ay) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
+                                ke += 0.5 * mass[n] * (ax * ax + ay * ay);
+                            }
                         }
                         x[0] += dt * v[0];
                         x[1] += dt * v[1];
                         vmax2 = vmax2.max(v[0] * v[0] + v[1] * v[1]);
                     }
-                    (work, vmax2)
+                    (work, vmax2, ke)
                 })
                 .collect();
-        let mut vmax2 = 0.0f64;
-        for (w, v2) in parts {
+        let (mut vmax2, mut ke) = (0.0f64, 0.0);
+        for (w, v2, k) in parts {
             self.ledger.work += w;
             vmax2 = vmax2.max(v2);
+            ke += k;
         }
         // two bodies can approach each other: travel += 2 v_max Δt (theory §3.2)
         self.travel += 2.0 * vmax2.sqrt() * dt;
+        ke
     }
 }

@@ -1,0 +1,202 @@
+//! Contact problems: block on an incline (problem 8), head-on collision (problem 9), penetration
+//! under pressure (problem 10).
+
+use super::elastic::row;
+use super::{auto_dt, settings, setup, Row};
+use crate::solver::energy::EnergyRow;
+use crate::solver::Solver;
+use std::time::Instant;
+
+const G: f64 = 9.81;
+
+fn centroid_x(s: &Solver, body: usize) -> f64 {
+    let b = &s.model.bodies[body];
+    let (mut mx, mut mt) = (0.0, 0.0);
+    for n in b.nodes.clone() {
+        mx += s.model.mass[n as usize] * s.model.x[n as usize][0];
+        mt += s.model.mass[n as usize];
+    }
+    mx / mt
+}
+
+/// Least-squares acceleration of x(t) = x0 + v0 t + a t²/2.
+fn fit_acceleration(samples: &[(f64, f64)]) -> f64 {
+    // normal equations for [1, t, t²/2]
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut r = nalgebra::Vector3::<f64>::zeros();
+    for &(t, x) in samples {
+        let phi = nalgebra::Vector3::new(1.0, t, 0.5 * t * t);
+        m += phi * phi.transpose();
+        r += phi * x;
+    }
+    m.lu().solve(&r).map_or(f64::NAN, |c| c[2])
+}
+
+/// A 50 mm block on a fixed floor with gravity tilted by θ (the same as a slope at θ). Sliding:
+/// a = g(sin θ − μ cos θ) (θ = 30°, μ = 0.3: 2.356 m/s²), tolerance 2 % (the block's normal
+/// oscillation after landing and the tangential spring's elastic stage bias the fit slightly).
+/// Sticking (θ = 30°, μ = 1): a/g = 0 within 1e-3. The energy balance (kinetic + strain + contact
+/// + dissipated − work) stays within 1 % of the work done by gravity.
+pub fn incline(quick: bool) -> Vec<Row> {
+    let duration = if quick { 0.1 } else { 0.2 };
+    let mut rows = Vec::new();
+    for (mu, safety) in [(0.3f64, 0.4), (0.3, 0.2), (1.0, 0.2)] {
+        if quick && safety == 0.4 {
+            continue;
+        }
+        let t0 = Instant::now();
+        let theta = 30f64.to_radians();
+        let text = format!(
+            "[materials.rock]\ndamping = 20000.0\n[contact]\nfriction_angle = {}\n\
+             [[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [0.05, 0.0], [0.05, 0.05], [0.0, 0.05]]\nelement_size = 0.025\n\
+             [[body]]\nname = \"floor\"\npolygon = [[-0.1, -0.05], [0.4, -0.05], [0.4, 0.0], [-0.1, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.05\n",
+            mu.atan().to_degrees()
+        );
+        let (_case, mut s) = setup(&text);
+        let g = [G * theta.sin(), -G * theta.cos()];
+        let dt = auto_dt(&s, safety);
+        let set = settings(dt, g);
+        let mut samples = Vec::new();
+        let steps = (duration / dt) as usize;
+        for i in 0..steps {
+            s.step(&set);
+            if i % 50 == 0 && s.time > 0.02 {
+                samples.push((s.time, centroid_x(&s, 0)));
+            }
+        }
+        let a = fit_acceleration(&samples);
+        let secs = t0.elapsed().as_secs_f64();
+        let expected = (G * (theta.sin() - mu * theta.cos())).max(0.0);
+        let mut r = if expected > 0.0 {
+            row(
+                "block on incline",
+                &format!("sliding a m/s2, mu {mu}, safety {safety}"),
+                expected,
+                a,
+                2e-2,
+            )
+        } else {
+            row(
+                "block on incline",
+                &format!("sticking a/g, mu {mu}"),
+                0.0,
+                a / G,
+                1e-3,
+            )
+        };
+        r.seconds = secs;
+        rows.push(r);
+        let e = EnergyRow::of(&s);
+        let mut b = row(
+            "block on incline",
+            &format!("energy balance / work, mu {mu}"),
+            0.0,
+            e.balance() / e.work.abs().max(1e-30),
+            1e-2,
+        );
+        b.seconds = 0.0;
+        if !(quick && mu == 1.0) {
+            rows.push(b);
+        }
+    }
+    rows
+}
+
+/// Two equal 0.1 m blocks meet head-on at ±1 m/s, undamped and frictionless. Momentum is exact
+/// (|Σmv| / m v₀ below 1e-12) and total energy (kinetic + strain + contact) is conserved within
+/// 1 % for any penalty (shown for p_n = E and 10 E).
+pub fn collision(quick: bool) -> Vec<Row> {
+    let mut rows = Vec::new();
+    let penalties: &[f64] = if quick { &[20e9] } else { &[20e9, 200e9] };
+    for &pn in penalties {
+        let t0 = Instant::now();
+        let text = format!(
+            "[materials.rock]\ndamping = 0.0\n[contact]\nfriction_angle = 0.0\nnormal_penalty = {pn:e}\n\
+             [[body]]\nname = \"a\"\npolygon = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]\nvelocity = [1.0, 0.0]\nelement_size = 0.025\n\
+             [[body]]\nname = \"b\"\npolygon = [[0.1, 0.0], [0.2, 0.0], [0.2, 0.1], [0.1, 0.1]]\nvelocity = [-1.0, 0.0]\nelement_size = 0.025\n"
+        );
+        let (_case, mut s) = setup(&text);
+        let e0 = EnergyRow::of(&s);
+        let mv0 = s.model.bodies[0].mass * 1.0;
+        let dt = auto_dt(&s, 0.2);
+        let mut set = settings(dt, [0.0, 0.0]);
+        let mut worst: f64 = 0.0;
+        let mut worst_p: f64 = 0.0;
+        let steps = (3e-4 / dt) as usize;
+        for i in 0..steps {
+            set.measure = i % 10 == 0;
+            s.step(&set);
+            if let Some((_, e)) = s.last_energy.take() {
+                worst = worst.max(
+                    ((e.kinetic + e.strain + e.contact) - (e0.kinetic + e0.strain + e0.contact))
+                        .abs()
+                        / e0.kinetic,
+                );
+                let p: f64 = (0..s.model.x.len())
+                    .map(|n| s.model.mass[n] * s.model.v[n][0])
+                    .sum();
+                worst_p = worst_p.max(p.abs() / mv0);
+            }
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        let mut r = row(
+            "head-on collision",
+            &format!("energy error, p_n = {pn:.0e} Pa"),
+            0.0,
+            worst,
+            1e-2,
+        );
+        r.seconds = secs;
+        rows.push(r);
+        rows.push(row(
+            "head-on collision",
+            &format!("momentum error, p_n = {pn:.0e} Pa"),
+            0.0,
+            worst_p,
+            1e-12,
+        ));
+    }
+    rows
+}
+
+/// A block (0.1 × 0.05 m, two triangles) pressed on a fixed floor (same size) by its own weight
+/// with g set so that σ = ρgH = 1 MPa; velocities are reset to reach rest. For edge-parallel
+/// overlap both orderings give σ = 3p_nδ(1/h_b + 1/h_f) (theory §2.3, problem 10), so
+/// δ = σ / (3p_n(1/H_b + 1/H_f)). Tolerance 1 % (finite strain and the corner regions).
+pub fn penetration() -> Vec<Row> {
+    let t0 = Instant::now();
+    let (rho, hb, hf, pn, sigma) = (2180.0, 0.05, 0.05, 20e9, 1e6);
+    let text = format!(
+        "[materials.rock]\ndensity = {rho}\ndamping = 0.0\n[contact]\nfriction_angle = 0.0\nnormal_penalty = {pn:e}\n\
+         [[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [0.1, 0.0], [0.1, {hb}], [0.0, {hb}]]\nelement_size = 1.0\n\
+         [[body]]\nname = \"floor\"\npolygon = [[0.0, -{hf}], [0.1, -{hf}], [0.1, 0.0], [0.0, 0.0]]\nmotion = \"fixed\"\nelement_size = 1.0\n"
+    );
+    let (_case, mut s) = setup(&text);
+    let g = sigma / (rho * hb);
+    let dt = auto_dt(&s, 0.2);
+    let set = settings(dt, [0.0, -g]);
+    // kinetic damping: reset every 3 steps, a quarter of the contact period (~13 steps)
+    for i in 0..20000 {
+        s.step(&set);
+        if i % 3 == 2 {
+            s.reset_velocities();
+        }
+    }
+    let bottom: Vec<usize> = s.model.bodies[0]
+        .nodes
+        .clone()
+        .map(|n| n as usize)
+        .filter(|&n| s.model.x_ref[n][1].abs() < 1e-12)
+        .collect();
+    let depth = -bottom.iter().map(|&n| s.model.x[n][1]).sum::<f64>() / bottom.len() as f64;
+    let expected = sigma / (3.0 * pn * (1.0 / hb + 1.0 / hf));
+    let mut r = row(
+        "penetration",
+        "depth under 1 MPa (m)",
+        expected,
+        depth,
+        1e-2,
+    );
+    r.seconds = t0.elapsed().as_secs_f64();
+    vec![r]
+}
