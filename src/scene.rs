@@ -164,7 +164,10 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
         let omega = s.shrink;
         let radii: Vec<f64> = parts.iter().map(|p| p.a * omega).collect();
         let tree = SeedTree::new(case.run.seed);
-        let centres = placement::place(&radii, s.width, s.height, s.max_trials, &tree).map_err(|f| {
+        // keep each centre its inflated radius (≈ a, as λω ≈ 1) from the walls: inflation never
+        // pushes a particle into a wall
+        let margins: Vec<f64> = parts.iter().map(|p| p.a).collect();
+        let centres = placement::place_with_margins(&radii, &margins, s.width, s.height, s.max_trials, &tree).map_err(|f| {
             let p = &parts[f.index];
             let c = &cls[p.class as usize];
             case.source.error(

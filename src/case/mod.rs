@@ -205,7 +205,7 @@ pub struct Stage {
     pub max_steps: u64,
     pub record_every: u64,
     /// Settle stages: steps over which the particles grow from shrunken to inflated size
-    /// (default 20000; 0 = inflate at once, as the paper does). `None` for other kinds.
+    /// (default 10000, the fastest growth: it pauses while overlaps are deep; 0 = inflate at once, as the paper does). `None` for other kinds.
     pub inflation_steps: Option<u64>,
     /// Per-body motion overrides (body name, motion), in name order.
     pub motion: Vec<(String, Motion)>,

@@ -408,8 +408,14 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
         }
     }
     let body_history = ro.body_history.unwrap_or_default();
+    let is_particle = |b: &str| {
+        sample.is_some()
+            && b.len() > 1
+            && b.starts_with('p')
+            && b[1..].bytes().all(|c| c.is_ascii_digit())
+    };
     for b in &body_history {
-        if !body_names.contains(b) {
+        if !body_names.contains(b) && !is_particle(b) {
             return Err(c.err(
                 "output.body_history",
                 format!(
@@ -721,7 +727,7 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
             "record_every",
         )?,
         inflation_steps: matches!(kind, StageKind::Settle { .. })
-            .then(|| s.inflation_steps.unwrap_or(20_000)),
+            .then(|| s.inflation_steps.unwrap_or(10_000)),
         name,
         kind,
         gravity,

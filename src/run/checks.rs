@@ -148,9 +148,6 @@ pub fn check(
             ));
         }
     }
-    if growing {
-        return Ok(());
-    }
     if let Some((a, b)) = s.max_depth_pair {
         let h = |t: u32| {
             let x = m.tri_x(t as usize);
@@ -165,6 +162,9 @@ pub fn check(
                 format!("{} and {}", where_tri(s, a), where_tri(s, b)),
             ));
         }
+    }
+    if growing {
+        return Ok(()); // growth feeds contact energy in: no energy check
     }
     let e = total_energy(s);
     let allowed = 2.0 * (e_ref.max(0.0) + work.max(0.0)) + 1e-12;

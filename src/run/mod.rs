@@ -77,15 +77,24 @@ fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
         probe.set_motion(stage::stage_motion(&probe, st));
         stage::time_step(case, &probe, st)?;
     }
+    let mut history = Vec::new();
+    for n in &case.output.body_history {
+        match solver.model.body_index(n) {
+            Some(b) => history.push(b),
+            None => {
+                let particles = scene.sample.as_ref().map_or(0, |s| s.particles);
+                let msg = format!(
+                    "no body is named \"{n}\"; the sample has particles p0 … p{}",
+                    particles.saturating_sub(1)
+                );
+                return Err(case.source.error("output.body_history", msg).into());
+            }
+        }
+    }
     app::prepare_output(case)?;
     app::write_sample(case, &scene)?;
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
-    let history: Vec<usize> = case
-        .output
-        .body_history
-        .iter()
-        .filter_map(|n| solver.model.body_index(n))
-        .collect();
+
     let mut ctx = stage::Context {
         case,
         records: record::Records::new(&case.run.output, &case.run.name, &case.output.fields),

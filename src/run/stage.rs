@@ -2,7 +2,8 @@
 //!
 //! * `settle` — the walls hold; the particles grow from their shrunken size to the inflated one
 //!   (eq. 21) over `inflation_steps` steps (reference and current geometry scaled together, so
-//!   growth itself strains nothing), velocities are reset every `velocity_reset_every` steps, and
+//!   growth itself strains nothing; growth pauses while the deepest overlap exceeds
+//!   [`GROWTH_PAUSE_FACTOR`] × `until_max_overlap`), velocities are reset every `velocity_reset_every` steps, and
 //!   the stage ends when the deepest overlap relative to its particle's diameter is below
 //!   `until_max_overlap`.
 //! * `relax` — the top platen is lifted clear of the sample; the stage ends when the kinetic
@@ -22,6 +23,13 @@ use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// Settle: the particles grow only while the deepest overlap is below this many times
+/// `until_max_overlap` (relative to the particle's diameter), so that growth never outruns the
+/// contacts that push the particles apart.
+pub const GROWTH_PAUSE_FACTOR: f64 = 4.0;
+/// Steps between two looks at the overlap during growth.
+const GROWTH_CHECK_EVERY: u64 = 10;
 
 /// What the rest of the run needs to know about the stages so far.
 pub struct Context<'a> {
@@ -196,8 +204,17 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         last_stress = record_stress(s, 0, ctx, &mut curve);
     }
     ctx.progress.start_stage(&stage.name, stage.max_steps);
+    // growth pauses while the deepest overlap exceeds this share of a particle's diameter
+    let growth_limit = match stage.kind {
+        StageKind::Settle { until_max_overlap } => GROWTH_PAUSE_FACTOR * until_max_overlap,
+        _ => 0.0,
+    };
+    let mut paused = false;
     loop {
-        if let Some((scale, k)) = growth {
+        if growth.is_some() && steps % GROWTH_CHECK_EVERY == 0 {
+            paused = checks::max_relative_overlap(s) > growth_limit;
+        }
+        if let (Some((scale, k)), false) = (growth, paused) {
             let next = (scale * k).min(1.0);
             s.scale_particles(next / scale);
             set.dt = dt * next; // the critical step scales with the element size

@@ -115,6 +115,21 @@ pub fn place(
     max_trials: u64,
     tree: &SeedTree,
 ) -> Result<Vec<Vec2>, PlacementFailure> {
+    place_with_margins(radii, radii, width, height, max_trials, tree)
+}
+
+/// Like [`place`], but circle `k`'s centre keeps `margins[k]` (≥ `radii[k]`) from the walls
+/// instead of its radius. fdem passes the *inflated* radius here, so that inflation (eq. 21) never
+/// pushes a particle into a wall; the circles still only need to be disjoint at their shrunken
+/// radii among themselves.
+pub fn place_with_margins(
+    radii: &[f64],
+    margins: &[f64],
+    width: f64,
+    height: f64,
+    max_trials: u64,
+    tree: &SeedTree,
+) -> Result<Vec<Vec2>, PlacementFailure> {
     let r_max = radii
         .iter()
         .copied()
@@ -132,20 +147,21 @@ pub fn place(
     let mut grid = Grid::new(r_max, width, height, radii.len());
     let mut centres: Vec<Vec2> = Vec::with_capacity(radii.len());
     for (k, &r) in radii.iter().enumerate() {
-        if !(r >= 0.0 && r.is_finite() && 2.0 * r <= width && 2.0 * r <= height) {
+        let m = margins.get(k).copied().unwrap_or(r).max(r);
+        if !(r >= 0.0 && m.is_finite() && 2.0 * m <= width && 2.0 * m <= height) {
             return Err(PlacementFailure {
                 index: k,
                 trials: 0,
             });
         }
         let mut rng = tree.stream("placement", k as u64);
-        let (sx, sy) = (width - 2.0 * r, height - 2.0 * r);
+        let (sx, sy) = (width - 2.0 * m, height - 2.0 * m);
         let mut placed = None;
         for _ in 0..max_trials {
-            let x = r + sx * rng.random::<f64>();
-            let y = r + sy * rng.random::<f64>();
+            let x = m + sx * rng.random::<f64>();
+            let y = m + sy * rng.random::<f64>();
             let p = [x, y];
-            if inside(p, r, width, height) && !grid.overlaps(p, r, &centres, radii) {
+            if inside(p, m, width, height) && !grid.overlaps(p, r, &centres, radii) {
                 placed = Some(p);
                 break;
             }

@@ -1,0 +1,126 @@
+//! The mechanics core through the binary: the verification suite, thread-count determinism on a
+//! contact-heavy scene, and the energy balance of a damped, frictional run.
+
+use crate::util::*;
+
+#[test]
+fn quick_verification_suite_passes() {
+    let d = Dir::new();
+    let o = d.fdem(&["verify", "--quick", "--output", "v"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}\n{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.path().join("v/verify.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(rows.len() >= 15, "{csv}");
+    assert!(rows.iter().all(|r| r.ends_with(",true")), "{csv}");
+    for p in [
+        "patch test",
+        "rigid rotation",
+        "uniaxial stress",
+        "wave in a bar",
+        "block on incline",
+        "head-on collision",
+        "penetration",
+        "confined block",
+    ] {
+        assert!(csv.contains(p), "{p} missing from verify.csv");
+    }
+}
+
+/// A settle (gradual inflation with velocity resets) then a dynamic stage under gravity: many
+/// contacts, friction, damping.
+fn contact_heavy() -> String {
+    format!(
+        "{SMALL_SAMPLE}
+[[stage]]
+name = \"settle\"
+kind = \"settle\"
+inflation_steps = 600
+max_steps = 1500
+[[stage]]
+name = \"fall\"
+kind = \"dynamic\"
+max_steps = 1500
+record_every = 50
+[output]
+body_history = [\"p0\", \"p3\", \"p7\", \"top\"]
+energy_every = 100
+frame_every = 0
+"
+    )
+}
+
+#[test]
+fn one_and_two_threads_give_identical_bytes() {
+    let d = Dir::new();
+    d.write("case.toml", &contact_heavy());
+    for (out, t) in [("t1", "1"), ("t2", "2")] {
+        let o = d.fdem(&[
+            "run",
+            "case.toml",
+            "--quiet",
+            "--output",
+            out,
+            "--threads",
+            t,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    for f in [
+        "bodies.csv",
+        "energy.csv",
+        "frames/small_000001.vtu",
+        "sample_inflated.vtu",
+    ] {
+        let a = std::fs::read(d.path().join("t1").join(f)).unwrap();
+        let b = std::fs::read(d.path().join("t2").join(f)).unwrap();
+        assert!(a == b, "{f} differs between 1 and 2 threads");
+    }
+    let bodies = std::fs::read_to_string(d.path().join("t1/bodies.csv")).unwrap();
+    assert!(bodies.starts_with("step,time,body,x,y,vx,vy,rotation,fx,fy\n"));
+    assert!(bodies.lines().count() > 50);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("t1/summary.json")).unwrap())
+            .unwrap();
+    let settle = &s["stages"][0];
+    assert!(
+        settle["contact_pairs"].as_u64().unwrap() > 100,
+        "not contact-heavy: {settle}"
+    );
+}
+
+#[test]
+fn energy_balance_with_friction_and_damping_within_one_percent() {
+    let d = Dir::new();
+    d.write(
+        "case.toml",
+        "[materials.rock]\ndamping = 20000.0\n[contact]\nfriction_angle = 30.0\n\
+         [[body]]\nname = \"block\"\npolygon = [[0.0, 0.001], [0.05, 0.001], [0.05, 0.051], [0.0, 0.051]]\nvelocity = [1.0, -0.5]\nelement_size = 0.0125\n\
+         [[body]]\nname = \"floor\"\npolygon = [[-0.1, -0.05], [0.4, -0.05], [0.4, 0.0], [-0.1, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.05\n\
+         [[stage]]\nname = \"slide\"\nkind = \"dynamic\"\nduration = 0.05\n\
+         [output]\nenergy_every = 500\nframe_every = 0\n",
+    );
+    let o = d.fdem(&["run", "case.toml", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.path().join("out/case/energy.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let first = &rows[0];
+    let e0 = first[2] + first[3] + first[4];
+    let last = rows.last().unwrap();
+    let (dissipated, work) = (last[6], last[5]);
+    assert!(
+        dissipated > 0.5 * e0,
+        "friction and damping should take most of the energy: {last:?}"
+    );
+    for r in &rows {
+        let balance = r[2] + r[3] + r[4] + r[6] - r[5];
+        assert!(
+            (balance - e0).abs() < 0.01 * (e0 + work.abs()),
+            "row {r:?}: balance {balance} vs {e0}"
+        );
+    }
+}
