@@ -139,6 +139,22 @@ pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
 
 /// Area of the intersection of two counter-clockwise triangles (Sutherland–Hodgman clipping).
 pub fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
+    triangle_overlap(a, b).0
+}
+
+/// Effective depth of the overlap of two triangles, 2·area / perimeter of the intersection: the
+/// depth δ of a thin sliver δ × ℓ, and the size of a small corner-in-corner region.
+pub fn overlap_depth(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
+    let (area, perimeter) = triangle_overlap(a, b);
+    if perimeter > 0.0 {
+        2.0 * area / perimeter
+    } else {
+        0.0
+    }
+}
+
+/// Area and perimeter of the intersection of two counter-clockwise triangles.
+pub fn triangle_overlap(a: &[Vec2; 3], b: &[Vec2; 3]) -> (f64, f64) {
     let mut poly: Vec<Vec2> = a.to_vec();
     for k in 0..3 {
         let (p, q) = (b[k], b[(k + 1) % 3]);
@@ -157,10 +173,13 @@ pub fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
             }
         }
         if poly.len() < 3 {
-            return 0.0;
+            return (0.0, 0.0);
         }
     }
-    signed_area(&poly).max(0.0)
+    let perimeter: f64 = (0..poly.len())
+        .map(|i| dist(poly[i], poly[(i + 1) % poly.len()]))
+        .sum();
+    (signed_area(&poly).max(0.0), perimeter)
 }
 
 #[cfg(test)]

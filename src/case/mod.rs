@@ -202,6 +202,9 @@ pub struct Stage {
     pub kind: StageKind,
     pub gravity: Vec2,
     pub velocity_reset_every: u64,
+    /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages:
+    /// default 0.7 for settle and relax stages, 0 otherwise.
+    pub local_damping: f64,
     pub max_steps: u64,
     pub record_every: u64,
     /// Settle stages: steps over which the particles grow from shrunken to inflated size

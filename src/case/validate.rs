@@ -702,13 +702,22 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         motion.push((bname, self::motion(c, &key, &m)?));
     }
     Ok(Stage {
-        velocity_reset_every: s.velocity_reset_every.unwrap_or(
-            if matches!(kind, StageKind::Settle { .. }) {
-                20
-            } else {
-                0
-            },
-        ),
+        velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        local_damping: c.range(
+            &k("local_damping"),
+            s.local_damping.unwrap_or(
+                if matches!(kind, StageKind::Settle { .. } | StageKind::Relax { .. }) {
+                    0.7
+                } else {
+                    0.0
+                },
+            ),
+            0.0,
+            1.0,
+            true,
+            false,
+            "local damping",
+        )?,
         max_steps: c.at_least(
             &k("max_steps"),
             s.max_steps.unwrap_or(default_max),

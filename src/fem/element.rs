@@ -172,6 +172,28 @@ pub fn internal_forces(
     Ok(nodal_forces(x, &sigma))
 }
 
+/// [`internal_forces`] plus the element's viscous dissipation rate $A\,\eta\,D{:}D$ (W per m),
+/// from the same $D$ — the solver's per-step kernel when energy is tracked.
+#[inline]
+pub fn internal_forces_power(
+    x: &[Vec2; 3],
+    v: &[Vec2; 3],
+    inv_x0: &[f64; 4],
+    lame: Lame,
+    eta: f64,
+) -> Result<([Vec2; 3], f64), Inverted> {
+    let (f, xh) = deformation(x, inv_x0);
+    let j = det(&f);
+    if !valid_jacobian(j) {
+        return Err(Inverted { jacobian: j });
+    }
+    let d = rate_of_deformation(v, &xh);
+    let sigma = cauchy(&f, j, &d, lame, eta);
+    let area = 0.5 * det(&xh);
+    let power = area * eta * (d[0] * d[0] + d[1] * d[1] + 2.0 * d[2] * d[2]);
+    Ok((nodal_forces(x, &sigma), power))
+}
+
 /// Strain energy of the element (J per m thickness): $A_0\psi$ with
 /// $\psi = \frac\mu2(\operatorname{tr}B - 2 - 2\ln J) + \frac\lambda4(J^2 - 1 - 2\ln J)$,
 /// the hyperelastic potential whose Cauchy stress is the elastic part of [`stress`].
@@ -433,6 +455,19 @@ mod tests {
             let sum = [f[0][0] + f[1][0] + f[2][0], f[0][1] + f[1][1] + f[2][1]];
             assert!(sum[0].abs() <= 1e-15 * fmax && sum[1].abs() <= 1e-15 * fmax);
         }
+    }
+
+    #[test]
+    fn fused_forces_and_power_match() {
+        let x0 = [[0.0, 0.0], [1.0, 0.1], [0.2, 0.9]];
+        let (inv, a0) = reference(&x0).unwrap();
+        let x = [[0.01, 0.0], [1.02, 0.12], [0.19, 0.93]];
+        let v = [[0.1, -0.2], [0.3, 0.05], [-0.1, 0.2]];
+        let l = Lame::plane_strain(20e9, 0.2);
+        let (f, p) = internal_forces_power(&x, &v, &inv, l, 4078.0).unwrap();
+        assert_eq!(f, internal_forces(&x, &v, &inv, l, 4078.0).unwrap());
+        let p_ref = viscous_power(&x, &v, &inv, a0, 4078.0);
+        assert!((p - p_ref).abs() <= 1e-12 * p_ref.abs(), "{p} {p_ref}");
     }
 
     #[test]

@@ -52,6 +52,8 @@ pub struct Model {
     pub inv_x0: Vec<[f64; 4]>,
     pub a0: Vec<f64>,
     pub tri_body: Vec<u32>,
+    /// Material of each triangle (index into `materials`).
+    pub tri_mat: Vec<u16>,
     /// Triangles with at least one edge on the body's boundary, ascending.
     pub surface: Vec<u32>,
     /// Bit k set: local edge k (nodes k, k+1) lies on the boundary.
@@ -86,6 +88,7 @@ impl Model {
             inv_x0: Vec::with_capacity(nt),
             a0: Vec::with_capacity(nt),
             tri_body: Vec::with_capacity(nt),
+            tri_mat: Vec::with_capacity(nt),
             surface: Vec::new(),
             surface_edges: vec![0; nt],
             bodies: Vec::with_capacity(scene.bodies.len()),
@@ -113,6 +116,7 @@ impl Model {
                 m.inv_x0.push(inv);
                 m.a0.push(a0);
                 m.tri_body.push(bi as u32);
+                m.tri_mat.push(b.material as u16);
             }
             for (ti, k) in b.mesh.boundary_edges() {
                 m.surface_edges[(t0 + ti) as usize] |= 1 << k;

@@ -69,7 +69,8 @@ pub fn total_energy(s: &Solver) -> f64 {
     energy::kinetic(s) + energy::strain(s) + energy::contact(s)
 }
 
-/// Deepest overlap of the last step relative to the diameter of the smaller non-wall body.
+/// Deepest overlap (effective depth 2·area/perimeter of each touching triangle pair's
+/// intersection, [`geom::overlap_depth`]) relative to the diameter of the smaller non-wall body.
 pub fn max_relative_overlap(s: &Solver) -> f64 {
     let m = &s.model;
     let mut worst: f64 = 0.0;
@@ -87,7 +88,27 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
             .map(|&b| s.body_diameter[b])
             .fold(f64::INFINITY, f64::min);
         if d.is_finite() {
-            worst = worst.max(r.out.depth / d);
+            worst =
+                worst.max(geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)) / d);
+        }
+    }
+    worst
+}
+
+/// Deepest overlap (effective depth, as above) relative to the smaller altitude of the two triangles. The
+/// potential of a surface triangle peaks at a third of its altitude and falls to zero at its
+/// inner edges, so overlaps must stay well below that for the force to keep growing with depth.
+pub fn max_depth_ratio(s: &Solver) -> f64 {
+    let m = &s.model;
+    let h = |t: u32| {
+        let x = m.tri_x(t as usize);
+        geom::min_altitude(x[0], x[1], x[2])
+    };
+    let mut worst: f64 = 0.0;
+    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
+        if r.out.touching {
+            let (xa, xb) = (m.tri_x(p.a as usize), m.tri_x(p.b as usize));
+            worst = worst.max(geom::overlap_depth(&xa, &xb) / h(p.a).min(h(p.b)));
         }
     }
     worst

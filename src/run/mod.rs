@@ -45,6 +45,7 @@ pub fn solver_for(case: &Case, scene: &Scene) -> Solver {
             bodies,
             centres,
             first: true,
+            max_radius: 0.0,
         });
     }
     s

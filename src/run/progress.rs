@@ -53,14 +53,17 @@ impl Progress {
     }
 
     /// Called every step; cheap unless something is shown.
-    pub fn update(&mut self, step: u64, time: f64) {
+    pub fn update(&mut self, step: u64, time: f64, growth: Option<f64>) {
         if self.quiet || step % 256 != 0 {
             return;
         }
         if let Some(b) = &self.bar {
             b.set_position(step);
-            b.set_message(format!("t = {time:.4e} s"));
-        } else if self.last_line.elapsed() > Duration::from_secs(10) {
+            b.set_message(match growth {
+                Some(g) => format!("t = {time:.4e} s, size {:.1} %", 100.0 * g),
+                None => format!("t = {time:.4e} s"),
+            });
+        } else if self.last_line.elapsed() > Duration::from_secs(5) {
             self.last_line = Instant::now();
             let rate = step as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
             eprintln!(

@@ -124,7 +124,7 @@ impl Records {
             let (mut s1, mut s3) = (vec![0.0; nt], vec![0.0; nt]);
             for &t in &s.active_tris {
                 let t = t as usize;
-                let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+                let mat = &m.materials[m.tri_mat[t] as usize];
                 if let Ok((sig, _)) =
                     element::stress(&m.tri_x(t), &m.tri_v(t), &m.inv_x0[t], mat.lame, mat.eta)
                 {

@@ -2,8 +2,8 @@
 //!
 //! * `settle` — the walls hold; the particles grow from their shrunken size to the inflated one
 //!   (eq. 21) over `inflation_steps` steps (reference and current geometry scaled together, so
-//!   growth itself strains nothing; growth pauses while the deepest overlap exceeds
-//!   [`GROWTH_PAUSE_FACTOR`] × `until_max_overlap`), velocities are reset every `velocity_reset_every` steps, and
+//!   growth itself strains nothing; growth pauses while an overlap is deeper than
+//!   [`GROWTH_PAUSE_DEPTH`] of its triangles' altitude), velocities are reset every `velocity_reset_every` steps, and
 //!   the stage ends when the deepest overlap relative to its particle's diameter is below
 //!   `until_max_overlap`.
 //! * `relax` — the top platen is lifted clear of the sample; the stage ends when the kinetic
@@ -24,10 +24,9 @@ use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// Settle: the particles grow only while the deepest overlap is below this many times
-/// `until_max_overlap` (relative to the particle's diameter), so that growth never outruns the
-/// contacts that push the particles apart.
-pub const GROWTH_PAUSE_FACTOR: f64 = 4.0;
+/// Settle: growth also pauses while an overlap is deeper than this share of the smaller
+/// triangle's altitude (the contact force must stay on the rising side of the potential).
+pub const GROWTH_PAUSE_DEPTH: f64 = 0.1;
 /// Steps between two looks at the overlap during growth.
 const GROWTH_CHECK_EVERY: u64 = 10;
 
@@ -160,6 +159,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         gravity: stage.gravity,
         track_energy: track,
         measure: false,
+        local_damping: stage.local_damping,
     };
     let mut set = settings(if let Some((s0, _)) = growth {
         dt * s0
@@ -204,15 +204,10 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         last_stress = record_stress(s, 0, ctx, &mut curve);
     }
     ctx.progress.start_stage(&stage.name, stage.max_steps);
-    // growth pauses while the deepest overlap exceeds this share of a particle's diameter
-    let growth_limit = match stage.kind {
-        StageKind::Settle { until_max_overlap } => GROWTH_PAUSE_FACTOR * until_max_overlap,
-        _ => 0.0,
-    };
     let mut paused = false;
     loop {
         if growth.is_some() && steps % GROWTH_CHECK_EVERY == 0 {
-            paused = checks::max_relative_overlap(s) > growth_limit;
+            paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
         }
         if let (Some((scale, k)), false) = (growth, paused) {
             let next = (scale * k).min(1.0);
@@ -311,7 +306,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         if ctx.interrupted.load(Ordering::Relaxed) {
             return Err(Failure::Interrupted);
         }
-        ctx.progress.update(steps, s.time);
+        ctx.progress.update(steps, s.time, growth.map(|g| g.0));
     }
     if platen.is_some() && steps % stage.record_every != 0 {
         last_stress = record_stress(s, steps, ctx, &mut curve);
@@ -339,6 +334,15 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         "contact_pairs": s.pairs.len(),
         "detections": s.detections,
     });
+    if let Some((scale, _)) = growth {
+        return Err(checks::located(
+            s,
+            stage,
+            format!("the particles reached only {:.1} % of their inflated size in max_steps = {} steps (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps", 100.0 * scale, stage.max_steps),
+            "whole sample".into(),
+        )
+        .into());
+    }
     if let StageKind::Settle { .. } = stage.kind {
         v["max_relative_overlap"] = json!(checks::max_relative_overlap(s));
         v["overlap_area_fraction"] = json!(checks::overlap_area_fraction(s));

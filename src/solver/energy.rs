@@ -27,7 +27,7 @@ pub fn strain(s: &Solver) -> f64 {
         .iter()
         .map(|&t| {
             let t = t as usize;
-            let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+            let mat = &m.materials[m.tri_mat[t] as usize];
             element::strain_energy(&m.tri_x(t), &m.inv_x0[t], m.a0[t], mat.lame)
         })
         .sum()

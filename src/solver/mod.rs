@@ -40,6 +40,8 @@ pub struct Inflation {
     pub centres: Vec<Vec2>,
     /// The next scaling is the first (about the circle centres).
     pub first: bool,
+    /// Largest current distance of a particle node from its centre (m), for the detection travel.
+    pub max_radius: f64,
 }
 
 /// Wall-clock time per phase.
@@ -77,6 +79,11 @@ pub struct StepSettings {
     /// [`Solver::last_energy`]): strain and contact energy at $x_n$, kinetic energy with
     /// $v_n = (v_{n-1/2} + v_{n+1/2})/2$ — the leap-frog's own energy, free of the half-step offset.
     pub measure: bool,
+    /// Local non-viscous damping α (Cundall's, as in PFC): each free node's unbalanced force
+    /// $F = f + mg$ gets $-α|F_k|\,\mathrm{sign}(v_k)$ per component. It damps the motion of
+    /// bodies towards equilibrium (quasi-static settling) without slowing their free fall, and
+    /// without any reference to the time step. 0 = off.
+    pub local_damping: f64,
 }
 
 pub struct Solver {
@@ -174,6 +181,37 @@ impl Solver {
         s
     }
 
+    /// A copy of the whole state with fresh timers and counters (benchmarks compare thread counts
+    /// on identical states).
+    pub fn clone_state(&self) -> Solver {
+        Solver {
+            model: self.model.clone(),
+            law: self.law,
+            motion: self.motion.clone(),
+            kinematic: self.kinematic.clone(),
+            active_tris: self.active_tris.clone(),
+            free_nodes: self.free_nodes.clone(),
+            pairs: self.pairs.clone(),
+            buffer: self.buffer,
+            travel: self.travel,
+            detections: 0,
+            time: self.time,
+            step_count: self.step_count,
+            ledger: self.ledger,
+            timers: Timers::default(),
+            max_depth: self.max_depth,
+            max_depth_pair: self.max_depth_pair,
+            inflation: self.inflation.clone(),
+            last_energy: None,
+            inverted: None,
+            platen_travel: self.platen_travel,
+            body_diameter: self.body_diameter.clone(),
+            elem_f: Vec::new(),
+            elem_p: Vec::new(),
+            pair_out: self.pair_out.clone(),
+        }
+    }
+
     /// Moves every node of a body (and its reference) rigidly by `d`.
     pub fn translate_body(&mut self, body: usize, d: Vec2) {
         let r = self.model.bodies[body].nodes.clone();
@@ -194,6 +232,7 @@ impl Solver {
             return;
         };
         let m = &mut self.model;
+        let mut radius: f64 = 0.0;
         for (i, &b) in inf.bodies.iter().enumerate() {
             let info = &m.bodies[b as usize];
             let nodes = info.nodes.start as usize..info.nodes.end as usize;
@@ -210,6 +249,10 @@ impl Solver {
             };
             for n in nodes {
                 let x = &mut m.x[n];
+                let r = ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)).sqrt() * k;
+                if r > radius {
+                    radius = r;
+                }
                 x[0] = c[0] + k * (x[0] - c[0]);
                 x[1] = c[1] + k * (x[1] - c[1]);
                 m.mass[n] *= k * k;
@@ -222,7 +265,9 @@ impl Solver {
             }
         }
         inf.first = false;
-        self.travel = f64::INFINITY;
+        inf.max_radius = radius;
+        // growth moves surfaces without velocity: count it as travel (both sides can grow)
+        self.travel += 2.0 * (k - 1.0).abs() * inf.max_radius;
     }
 
     /// Sets every body's motion and rebuilds the lists that depend on it; forces re-detection.

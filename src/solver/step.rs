@@ -86,19 +86,26 @@ impl Solver {
                 let mut first = None;
                 for (k, (&t, f)) in ts.iter().zip(fs.iter_mut()).enumerate() {
                     let t = t as usize;
-                    let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+                    let mat = &m.materials[m.tri_mat[t] as usize];
                     let (x, v) = (m.tri_x(t), m.tri_v(t));
-                    match element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta) {
-                        Ok(g) => *f = g,
+                    let r = if track {
+                        element::internal_forces_power(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
+                    } else {
+                        element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
+                            .map(|g| (g, 0.0))
+                    };
+                    match r {
+                        Ok((g, p)) => {
+                            *f = g;
+                            ps[k] = p;
+                        }
                         Err(e) => {
                             *f = [[0.0; 2]; 3];
+                            ps[k] = 0.0;
                             if first.is_none() {
                                 first = Some((t as u32, e.jacobian));
                             }
                         }
-                    }
-                    if track && mat.eta > 0.0 {
-                        ps[k] = element::viscous_power(&x, &v, &m.inv_x0[t], m.a0[t], mat.eta);
                     }
                 }
                 first
@@ -202,47 +209,60 @@ impl Solver {
     /// Central difference update; kinematic nodes keep their prescribed velocity. Returns the
     /// kinetic energy at the step's start, ½Σm((v_old+v_new)/2)², when `s.measure` is set.
     fn integrate(&mut self, s: &StepSettings) -> f64 {
-        let (dt, g, measure) = (s.dt, s.gravity, s.measure);
+        let (dt, g, measure, alpha) = (s.dt, s.gravity, s.measure, s.local_damping);
         let m = &mut self.model;
         let kin = &self.kinematic;
         let body = &m.node_body;
         let mass = &m.mass;
         let f = &m.f;
-        let parts: Vec<(f64, f64, f64)> =
+        // per chunk: (work, max v², kinetic energy, locally damped energy)
+        let parts: Vec<[f64; 4]> =
             m.x.par_chunks_mut(NODE_CHUNK)
                 .zip(m.v.par_chunks_mut(NODE_CHUNK))
                 .enumerate()
                 .map(|(c, (xs, vs))| {
                     let base = c * NODE_CHUNK;
-                    let (mut work, mut vmax2, mut ke) = (0.0, 0.0f64, 0.0);
+                    let mut acc = [0.0f64; 4];
                     for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
                         let n = base + k;
                         if kin[body[n] as usize] {
                             // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
-                            work -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
+                            acc[0] -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
                         } else {
                             let im = 1.0 / mass[n];
                             let old = *v;
-                            v[0] += dt * (f[n][0] * im + g[0]);
-                            v[1] += dt * (f[n][1] * im + g[1]);
-                            work += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+                            // unbalanced force, and its local damping per component
+                            let fu = [f[n][0] + mass[n] * g[0], f[n][1] + mass[n] * g[1]];
+                            let mut fd = [0.0; 2];
+                            if alpha > 0.0 {
+                                for j in 0..2 {
+                                    if old[j] != 0.0 {
+                                        fd[j] = -alpha * fu[j].abs() * old[j].signum();
+                                    }
+                                }
+                            }
+                            v[0] += dt * (fu[0] + fd[0]) * im;
+                            v[1] += dt * (fu[1] + fd[1]) * im;
+                            acc[0] += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+                            acc[3] -= (fd[0] * v[0] + fd[1] * v[1]) * dt;
                             if measure {
                                 let (ax, ay) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
-                                ke += 0.5 * mass[n] * (ax * ax + ay * ay);
+                                acc[2] += 0.5 * mass[n] * (ax * ax + ay * ay);
                             }
                         }
                         x[0] += dt * v[0];
                         x[1] += dt * v[1];
-                        vmax2 = vmax2.max(v[0] * v[0] + v[1] * v[1]);
+                        acc[1] = acc[1].max(v[0] * v[0] + v[1] * v[1]);
                     }
-                    (work, vmax2, ke)
+                    acc
                 })
                 .collect();
         let (mut vmax2, mut ke) = (0.0f64, 0.0);
-        for (w, v2, k) in parts {
-            self.ledger.work += w;
-            vmax2 = vmax2.max(v2);
-            ke += k;
+        for p in parts {
+            self.ledger.work += p[0];
+            vmax2 = vmax2.max(p[1]);
+            ke += p[2];
+            self.ledger.dissipated += p[3];
         }
         // two bodies can approach each other: travel += 2 v_max Δt (theory §3.2)
         self.travel += 2.0 * vmax2.sqrt() * dt;

@@ -29,7 +29,7 @@ pub fn critical(s: &Solver) -> Critical {
     };
     for &t in &s.active_tris {
         let t = t as usize;
-        let mat = &m.materials[m.bodies[m.tri_body[t] as usize].material as usize];
+        let mat = &m.materials[m.tri_mat[t] as usize];
         let x = m.tri_x(t);
         let h = geom::min_altitude(x[0], x[1], x[2]);
         let xi = ts::damping_ratio(mat.eta, h, mat.young, mat.density);

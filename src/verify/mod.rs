@@ -59,6 +59,7 @@ pub(crate) fn settings(dt: f64, gravity: [f64; 2]) -> StepSettings {
         gravity,
         track_energy: true,
         measure: false,
+        local_damping: 0.0,
     }
 }
 

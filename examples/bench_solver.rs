@@ -1,0 +1,96 @@
+//! Benchmark of the explicit solver: triangle-steps per second (deformable triangles × steps /
+//! wall seconds, all phases included) on the paper's generated sample, for 1 and 2 threads, with
+//! the split by phase.
+//!
+//! `cargo run --release --example bench_solver [-- SETTLE_STEPS TIMED_STEPS]`
+//!
+//! The sample is first packed by the settle stage's growth (untimed), so that the timed steps
+//! see a realistic number of contacts; then the same state is stepped on 1 and on 2 threads.
+
+use fdem::solver::{Solver, StepSettings};
+use std::path::Path;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<u64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let settle_steps = args.first().copied().unwrap_or(20_000);
+    let timed_steps = args.get(1).copied().unwrap_or(2_000);
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
+    let case = fdem::case::load(&path, &[]).expect("case");
+    let scene = fdem::scene::build(&case).expect("scene");
+    let mut s = fdem::run::solver_for(&case, &scene);
+    let settle = &case.stages[0];
+    s.set_motion(fdem::run::stage::stage_motion(&s, settle));
+    let dt = case.solver.safety * fdem::solver::timestep::critical(&s).min();
+    // pack: grow the particles (as the settle stage does, without its pauses) with local damping
+    let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
+    let s0 = 1.0 / lambda;
+    s.scale_particles(s0);
+    let k = lambda.powf(1.0 / settle_steps.max(1) as f64);
+    let mut scale = s0;
+    let pool2 = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool2.install(|| {
+        for _ in 0..settle_steps {
+            let next = (scale * k).min(1.0);
+            if fdem::run::checks::max_depth_ratio(&s) < fdem::run::stage::GROWTH_PAUSE_DEPTH {
+                s.scale_particles(next / scale);
+                scale = next;
+            }
+            let set = StepSettings {
+                dt: dt * scale,
+                gravity: [0.0, -9.81],
+                track_energy: false,
+                measure: false,
+                local_damping: 0.7,
+            };
+            s.step(&set);
+        }
+    });
+    println!(
+        "paper sample: {} triangles ({} on the surface), packed {settle_steps} steps to {:.1} % of full size, {} candidate pairs",
+        s.active_tris.len(),
+        s.model.surface.len(),
+        100.0 * scale,
+        s.pairs.len()
+    );
+    for threads in [1usize, 2] {
+        let mut t = Solver::clone_state(&s);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let set = StepSettings {
+            dt: dt * scale,
+            gravity: [0.0, -9.81],
+            track_energy: false,
+            measure: false,
+            local_damping: 0.0,
+        };
+        let t0 = Instant::now();
+        pool.install(|| {
+            for _ in 0..timed_steps {
+                t.step(&set);
+            }
+        });
+        let wall = t0.elapsed().as_secs_f64();
+        let tm = t.timers;
+        let total = tm.total().as_secs_f64().max(1e-12);
+        let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
+        println!(
+            "threads {threads}: {:.2} M triangle-steps/s ({timed_steps} steps in {wall:.2} s); element {:.0} %, detection {:.0} % ({} detections), contact {:.0} %, integration {:.0} %",
+            t.active_tris.len() as f64 * timed_steps as f64 / wall / 1e6,
+            pct(tm.element),
+            pct(tm.detection),
+            t.detections,
+            pct(tm.contact),
+            pct(tm.integration)
+        );
+    }
+}
