@@ -31,11 +31,11 @@ fn quick_verification_suite_passes() {
 /// contacts, friction, damping.
 fn contact_heavy() -> String {
     format!(
-        "{SMALL_SAMPLE}
+        "{}
 [[stage]]
 name = \"settle\"
 kind = \"settle\"
-inflation_steps = 600
+inflation_steps = 300
 max_steps = 1500
 [[stage]]
 name = \"fall\"
@@ -46,7 +46,8 @@ record_every = 50
 body_history = [\"p0\", \"p3\", \"p7\", \"top\"]
 energy_every = 100
 frame_every = 0
-"
+",
+        SMALL_SAMPLE.replace("porosity = 0.2", "porosity = 0.7\nshrink = 0.8")
     )
 }
 

@@ -179,7 +179,7 @@ pub fn check(
             return Err(located(
                 s,
                 stage,
-                format!("overlap {:.3e} m deeper than half the element size ({:.3e} m): the time step or the loading rate is too large, or the penalty too small", s.max_depth, hmin),
+                format!("overlap {:.3e} m deeper than half the element altitude ({:.3e} m): the time step or the loading rate is too large, or the penalty too small", s.max_depth, 0.5 * hmin),
                 format!("{} and {}", where_tri(s, a), where_tri(s, b)),
             ));
         }
