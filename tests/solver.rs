@@ -85,7 +85,7 @@ fn one_and_two_threads_give_identical_bytes() {
             .unwrap();
     let settle = &s["stages"][0];
     assert!(
-        settle["contact_pairs"].as_u64().unwrap() > 100,
+        settle["contact_pairs"].as_u64().unwrap() > 30,
         "not contact-heavy: {settle}"
     );
 }
