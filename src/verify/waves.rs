@@ -1,8 +1,10 @@
-//! Wave propagation (problem 4): the stress front in a thin bar hit by a rigid pusher travels at
-//! c = √(E/((1−ν²)ρ)) = 3091 m/s (plane strain, free sides). Measured between two stations a
-//! quarter and three quarters along the bar, at the time the mean axial velocity of the nodes
-//! there first reaches half the pusher's speed. The error shrinks with the element size (mesh
-//! dispersion spreads the front); the sequence shows it against run time. Tolerance 2 %.
+//! Wave propagation (problem 4): the stress front in a thin bar pushed at one end travels at
+//! c = √(E/((1−ν²)ρ)) = 3091 m/s (plane strain, free sides). The pusher's speed ramps up over
+//! 20 µs, so the front is about 6 cm long — three bar heights: long enough that the thin-bar
+//! speed applies (a sharp front carries short waves, which the bar's lateral inertia slows), and
+//! resolved by every mesh of the sequence. Measured between two stations a quarter and three
+//! quarters along the bar, at the time the mean axial velocity of the nodes there first reaches
+//! half the pusher's final speed. The sequence shows error against run time. Tolerance 2 %.
 
 use super::elastic::row;
 use super::{auto_dt, settings, setup, Row};
@@ -23,7 +25,7 @@ pub fn p_wave(quick: bool) -> Vec<Row> {
         let text = format!(
             "[materials.rock]\ndamping = 0.0\n[contact]\nfriction_angle = 0.0\nnormal_penalty = 200e9\n\
              [[body]]\nname = \"bar\"\npolygon = [[0.0, 0.0], [{len}, 0.0], [{len}, 0.02], [0.0, 0.02]]\nelement_size = {h}\n\
-             [[body]]\nname = \"pusher\"\npolygon = [[-0.02, -0.01], [0.0, -0.01], [0.0, 0.03], [-0.02, 0.03]]\nmotion = {{ velocity = [0.1, 0.0] }}\nelement_size = 0.01\n"
+             [[body]]\nname = \"pusher\"\npolygon = [[-0.02, -0.01], [0.0, -0.01], [0.0, 0.03], [-0.02, 0.03]]\nmotion = {{ velocity = [0.0, 0.0] }}\nelement_size = 0.01\n"
         );
         let (_case, mut s) = setup(&text);
         let dt = auto_dt(&s, 0.2);
@@ -40,8 +42,14 @@ pub fn p_wave(quick: bool) -> Vec<Row> {
             })
             .collect();
         let mut arrival = [f64::NAN; 2];
-        let t_end = 1.2 * len / c;
+        let t_end = 1.5 * len / c;
+        let (ramp, v0) = (20e-6, 0.1);
+        let pusher = s.model.bodies[1].nodes.clone();
         while s.time < t_end && arrival[1].is_nan() {
+            let vp = v0 * (s.time / ramp).min(1.0);
+            for n in pusher.clone() {
+                s.model.v[n as usize] = [vp, 0.0];
+            }
             s.step(&set);
             for k in 0..2 {
                 if arrival[k].is_nan() {
