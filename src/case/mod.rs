@@ -205,6 +205,9 @@ pub struct Stage {
     /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages:
     /// default 0.7 for settle and relax stages, 0 otherwise.
     pub local_damping: f64,
+    /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ, gravity keeps the true weight, the
+    /// time step grows by √κ. For quasi-static stages only; check its effect (README).
+    pub mass_scaling: f64,
     pub max_steps: u64,
     pub record_every: u64,
     /// Settle stages: steps over which the particles grow from shrunken to inflated size

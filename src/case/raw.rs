@@ -127,6 +127,7 @@ pub struct RawStage {
     pub until_max_overlap: Option<f64>,
     pub inflation_steps: Option<u64>,
     pub local_damping: Option<f64>,
+    pub mass_scaling: Option<f64>,
     pub until_kinetic_ratio: Option<f64>,
     pub platen_velocity: Option<f64>,
     pub until_strain: Option<f64>,

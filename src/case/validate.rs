@@ -703,6 +703,16 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
     }
     Ok(Stage {
         velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        mass_scaling: {
+            let kappa = s.mass_scaling.unwrap_or(1.0);
+            if !(kappa.is_finite() && kappa >= 1.0) {
+                return Err(c.err(&k("mass_scaling"), "mass scaling must be a number >= 1"));
+            }
+            if kappa > 1.0 && matches!(kind, StageKind::Dynamic { .. }) {
+                return Err(c.err(&k("mass_scaling"), "mass scaling changes the dynamics: only settle, relax and compress stages take it"));
+            }
+            kappa
+        },
         local_damping: c.range(
             &k("local_damping"),
             s.local_damping.unwrap_or(

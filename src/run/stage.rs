@@ -112,6 +112,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
     let wall0 = Instant::now();
     let timers0 = s.timers;
     s.set_motion(stage_motion(s, stage));
+    s.set_mass_scale(stage.mass_scaling);
     let dt = time_step(case, s, stage)?;
     let top = s.model.body_index("top");
     let idx = |n: &str| s.model.body_index(n);
@@ -154,9 +155,10 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         StageKind::Dynamic { .. } => {}
     }
     let track = case.output.energy_every > 0;
+    let gravity = [stage.gravity[0] / stage.mass_scaling, stage.gravity[1] / stage.mass_scaling];
     let settings = |dt: f64| StepSettings {
         dt,
-        gravity: stage.gravity,
+        gravity,
         track_energy: track,
         measure: false,
         local_damping: stage.local_damping,
@@ -312,6 +314,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         last_stress = record_stress(s, steps, ctx, &mut curve);
     }
     ctx.progress.finish();
+    s.set_mass_scale(1.0);
     let wall = wall0.elapsed().as_secs_f64();
     let tris = s.active_tris.len() as f64;
     let t = s.timers;
@@ -325,6 +328,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         "wall_seconds": wall,
         "element_steps_per_second": if wall > 0.0 { tris * steps as f64 / wall } else { 0.0 },
         "ended_by": ended_by,
+        "mass_scaling": stage.mass_scaling,
         "phase_seconds": {
             "element": phase(t.element, timers0.element),
             "detection": phase(t.detection, timers0.detection),

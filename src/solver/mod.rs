@@ -116,6 +116,9 @@ pub struct Solver {
     pub inverted: Option<(u32, f64)>,
     /// Platen displacement in the current compress stage (m).
     pub platen_travel: f64,
+    /// Inertial mass scaling κ of the current stage: nodal masses are κ × the true ones, gravity
+    /// is applied as g/κ so that weights stay true (see [`Solver::set_mass_scale`]).
+    pub mass_scale: f64,
     /// Each body's diameter (largest extent of its initial mesh), for relative overlaps.
     pub body_diameter: Vec<f64>,
     // scratch buffers
@@ -156,6 +159,7 @@ impl Solver {
             last_energy: None,
             inverted: None,
             platen_travel: 0.0,
+            mass_scale: 1.0,
             body_diameter: Vec::new(),
             elem_f: Vec::new(),
             elem_p: Vec::new(),
@@ -205,11 +209,23 @@ impl Solver {
             last_energy: None,
             inverted: None,
             platen_travel: self.platen_travel,
+            mass_scale: self.mass_scale,
             body_diameter: self.body_diameter.clone(),
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: self.pair_out.clone(),
         }
+    }
+
+    /// Sets the inertial mass scaling κ: every nodal mass becomes κ × its true value. Quasi-static
+    /// stages use it to lengthen the critical time step by √κ; the caller passes gravity as g/κ so
+    /// that weights stay true. Kinetic energy is then that of the scaled inertia.
+    pub fn set_mass_scale(&mut self, kappa: f64) {
+        let r = kappa / self.mass_scale;
+        for m in &mut self.model.mass {
+            *m *= r;
+        }
+        self.mass_scale = kappa;
     }
 
     /// Moves every node of a body (and its reference) rigidly by `d`.

@@ -1,6 +1,7 @@
 //! The critical time step of the current model (theory §5.2): the smallest of the element limit
 //! $h_{min}/c_p$ (reduced for viscous damping by $\sqrt{1+ξ^2}-ξ$) over the free bodies'
-//! triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles.
+//! triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
+//! stage's inertial mass scaling.
 
 use super::Solver;
 use crate::fem::timestep as ts;
@@ -32,8 +33,8 @@ pub fn critical(s: &Solver) -> Critical {
         let mat = &m.materials[m.tri_mat[t] as usize];
         let x = m.tri_x(t);
         let h = geom::min_altitude(x[0], x[1], x[2]);
-        let xi = ts::damping_ratio(mat.eta, h, mat.young, mat.density);
-        let dt = ts::element_critical_dt(&x, mat.lame, mat.density) * ts::damped_factor(xi);
+        let xi = ts::damping_ratio(mat.eta, h, mat.young, mat.density * s.mass_scale);
+        let dt = ts::element_critical_dt(&x, mat.lame, mat.density * s.mass_scale) * ts::damped_factor(xi);
         if dt < c.element {
             c.element = dt;
             c.element_tri = Some(t as u32);
@@ -41,7 +42,7 @@ pub fn critical(s: &Solver) -> Critical {
         if m.surface_edges[t] != 0 {
             c.contact = c
                 .contact
-                .min(ts::contact_critical_dt(h, mat.density, s.law.pn));
+                .min(ts::contact_critical_dt(h, mat.density * s.mass_scale, s.law.pn));
         }
     }
     c
