@@ -155,7 +155,10 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         StageKind::Dynamic { .. } => {}
     }
     let track = case.output.energy_every > 0;
-    let gravity = [stage.gravity[0] / stage.mass_scaling, stage.gravity[1] / stage.mass_scaling];
+    let gravity = [
+        stage.gravity[0] / stage.mass_scaling,
+        stage.gravity[1] / stage.mass_scaling,
+    ];
     let settings = |dt: f64| StepSettings {
         dt,
         gravity,

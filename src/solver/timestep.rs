@@ -34,15 +34,18 @@ pub fn critical(s: &Solver) -> Critical {
         let x = m.tri_x(t);
         let h = geom::min_altitude(x[0], x[1], x[2]);
         let xi = ts::damping_ratio(mat.eta, h, mat.young, mat.density * s.mass_scale);
-        let dt = ts::element_critical_dt(&x, mat.lame, mat.density * s.mass_scale) * ts::damped_factor(xi);
+        let dt = ts::element_critical_dt(&x, mat.lame, mat.density * s.mass_scale)
+            * ts::damped_factor(xi);
         if dt < c.element {
             c.element = dt;
             c.element_tri = Some(t as u32);
         }
         if m.surface_edges[t] != 0 {
-            c.contact = c
-                .contact
-                .min(ts::contact_critical_dt(h, mat.density * s.mass_scale, s.law.pn));
+            c.contact = c.contact.min(ts::contact_critical_dt(
+                h,
+                mat.density * s.mass_scale,
+                s.law.pn,
+            ));
         }
     }
     c
