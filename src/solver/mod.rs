@@ -121,6 +121,10 @@ pub struct Solver {
     pub mass_scale: f64,
     /// Each body's diameter (largest extent of its initial mesh), for relative overlaps.
     pub body_diameter: Vec<f64>,
+    /// Node → (active element × 3 + local node) lists (CSR), for the deterministic parallel
+    /// gather of element forces; rebuilt with the motions.
+    pub(crate) gather_ptr: Vec<u32>,
+    pub(crate) gather: Vec<u32>,
     // scratch buffers
     pub(crate) elem_f: Vec<[Vec2; 3]>,
     pub(crate) elem_p: Vec<f64>,
@@ -161,6 +165,8 @@ impl Solver {
             platen_travel: 0.0,
             mass_scale: 1.0,
             body_diameter: Vec::new(),
+            gather_ptr: Vec::new(),
+            gather: Vec::new(),
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: Vec::new(),
@@ -211,6 +217,8 @@ impl Solver {
             platen_travel: self.platen_travel,
             mass_scale: self.mass_scale,
             body_diameter: self.body_diameter.clone(),
+            gather_ptr: self.gather_ptr.clone(),
+            gather: self.gather.clone(),
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: self.pair_out.clone(),
@@ -304,6 +312,27 @@ impl Solver {
                 Motion::Free => {}
             }
         }
+        // element-force gather lists, in active-element order per node
+        let nn = self.model.x.len();
+        let mut count = vec![0u32; nn + 1];
+        for &t in &self.active_tris {
+            for &n in &self.model.tri[t as usize] {
+                count[n as usize + 1] += 1;
+            }
+        }
+        for i in 0..nn {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; count[nn] as usize];
+        for (e, &t) in self.active_tris.iter().enumerate() {
+            for (k, &n) in self.model.tri[t as usize].iter().enumerate() {
+                items[fill[n as usize] as usize] = (3 * e + k) as u32;
+                fill[n as usize] += 1;
+            }
+        }
+        self.gather_ptr = count;
+        self.gather = items;
         self.motion = motion;
         self.travel = f64::INFINITY;
     }

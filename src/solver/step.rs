@@ -31,7 +31,6 @@ impl Solver {
     /// Advances the model by one step. Errors are left in `self.inverted` (checked by the caller).
     pub fn step(&mut self, s: &StepSettings) {
         let t0 = Instant::now();
-        self.model.f.fill([0.0, 0.0]);
         self.internal_forces(s);
         let t1 = Instant::now();
         if self.travel >= self.buffer {
@@ -112,13 +111,21 @@ impl Solver {
             })
             .collect();
         self.inverted = firsts.into_iter().flatten().next();
-        let (f, tri) = (&mut self.model.f, &self.model.tri);
-        for (&t, g) in self.active_tris.iter().zip(&self.elem_f) {
-            let nodes = tri[t as usize];
-            for k in 0..3 {
-                acc(&mut f[nodes[k] as usize], g[k]);
+        // gather, node by node in a fixed order (parallel and deterministic); this also clears the
+        // forces of the step before
+        let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
+        self.model.f.par_chunks_mut(NODE_CHUNK).enumerate().for_each(|(c, fs)| {
+            for (k, f) in fs.iter_mut().enumerate() {
+                let n = c * NODE_CHUNK + k;
+                let mut sum = [0.0, 0.0];
+                for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
+                    let g = ef[(it / 3) as usize][(it % 3) as usize];
+                    sum[0] += g[0];
+                    sum[1] += g[1];
+                }
+                *f = sum;
             }
-        }
+        });
         if track {
             let p: f64 = self.elem_p.iter().sum();
             self.ledger.dissipated += p * s.dt;
