@@ -123,7 +123,7 @@ pub struct MeshSpec {
     pub min_angle: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Motion {
     Free,
     Fixed,

@@ -1,6 +1,7 @@
 //! `fdem run`: generate the sample, then run the case's stages in order, writing frames, CSV
 //! files and `summary.json`.
 
+pub mod checkpoint;
 pub mod checks;
 pub mod modulus;
 pub mod progress;
@@ -65,10 +66,10 @@ pub fn run(args: &CaseArgs) -> Result<(), Failure> {
         .into());
     }
     let pool = app::pool(case.run.threads);
-    pool.install(|| run_case(&case, args.quiet))
+    pool.install(|| run_case(&case, args.quiet, args.resume))
 }
 
-fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
+fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     let t0 = Instant::now();
     let scene = crate::scene::build(case)?;
     let mut solver = solver_for(case, &scene);
@@ -84,14 +85,12 @@ fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
             Some(b) => history.push(b),
             None => {
                 let particles = scene.sample.as_ref().map_or(0, |s| s.particles);
-                let msg = format!(
-                    "no body is named \"{n}\"; the sample has particles p0 … p{}",
-                    particles.saturating_sub(1)
-                );
+                let msg = format!("no body is named \"{n}\"; the sample has particles p0 … p{}", particles.saturating_sub(1));
                 return Err(case.source.error("output.body_history", msg).into());
             }
         }
     }
+    let checkpoint = if resume { Some(checkpoint::read(case, &case.run.output)?) } else { None };
     app::prepare_output(case)?;
     app::write_sample(case, &scene)?;
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
@@ -106,13 +105,37 @@ fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
         global_step: 0,
         quiet,
         progress: progress::Progress::new(quiet),
+        // test hook: behave as if Ctrl-C came after this many steps (for interrupt/resume tests)
+        interrupt_at: std::env::var("FDEM_INTERRUPT_AT_STEP").ok().and_then(|v| v.parse().ok()),
+    };
+    let mut writer = checkpoint::Writer {
+        path: case.run.output.join(checkpoint::FILE),
+        fingerprint: checkpoint::fingerprint(case),
+        stage: 0,
+        stages_done: Vec::new(),
     };
     let mut summary = app::summary_head(case, &scene);
-    let mut stages = Vec::new();
-    ctx.records.frame(&solver)?;
+    let mut resumed = None;
+    match checkpoint {
+        Some(cp) => {
+            let (stage, st, next_frame, global_step, done) = checkpoint::restore(cp, &mut solver, &mut ctx.records);
+            ctx.next_frame = next_frame;
+            ctx.global_step = global_step;
+            writer.stage = stage;
+            writer.stages_done = done;
+            resumed = Some(st);
+            ctx.progress.line(&format!("resuming stage {} at step {global_step}", case.stages[stage].name));
+        }
+        None => ctx.records.frame(&solver)?,
+    }
     let mut outcome = Ok(());
-    for st in &case.stages {
-        match stage::run_stage(&mut solver, st, &mut ctx) {
+    for (i, st) in case.stages.iter().enumerate().skip(writer.stage) {
+        writer.stage = i;
+        let result = match resumed.take() {
+            Some(state) => stage::continue_stage(&mut solver, st, &mut ctx, state, &mut writer),
+            None => stage::run_stage(&mut solver, st, &mut ctx, &mut writer),
+        };
+        match result {
             Ok(v) => {
                 ctx.progress.line(&format!(
                     "stage {}: {} steps, ended by {}, {:.1} s",
@@ -121,7 +144,7 @@ fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
                     v["ended_by"].as_str().unwrap_or(""),
                     v["wall_seconds"].as_f64().unwrap_or(0.0)
                 ));
-                stages.push(v);
+                writer.stages_done.push(v);
             }
             Err(e) => {
                 outcome = Err(e);
@@ -129,17 +152,17 @@ fn run_case(case: &Case, quiet: bool) -> Result<(), Failure> {
             }
         }
     }
-    // last frame (unless one was just taken at this time)
-    if ctx.records.frames.last().map(|f| f.0) != Some(solver.time) {
+    // last frame (unless one was just taken at this time, or the run was interrupted)
+    if !matches!(outcome, Err(Failure::Interrupted)) && ctx.records.frames.last().map(|f| f.0) != Some(solver.time) {
         ctx.records.frame(&solver)?;
     }
+    let stages = &writer.stages_done;
     summary["stages"] = json!(stages);
     summary["total_wall_seconds"] = json!(t0.elapsed().as_secs_f64());
     if let Err(e) = &outcome {
         summary["error"] = json!(e.to_string());
     }
-    ctx.records
-        .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
+    ctx.records.flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
     if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
         summary["constrained_modulus"] = st["constrained_modulus"].clone();
         summary["k0"] = st["k0"].clone();

@@ -19,6 +19,7 @@ use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
 use crate::error::Failure;
 use crate::scene::BodyKind;
 use crate::solver::{timestep, Solver, StepSettings};
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -42,6 +43,8 @@ pub struct Context<'a> {
     pub global_step: u64,
     pub quiet: bool,
     pub progress: super::progress::Progress,
+    /// Act as if interrupted once this global step is reached (tests).
+    pub interrupt_at: Option<u64>,
 }
 
 /// The motions a stage gives the bodies.
@@ -106,41 +109,83 @@ fn sample_top(s: &Solver) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
+/// The compress stage's platen and box: body indices, box width and the sample height at the
+/// start of the stage.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Platen {
+    pub top: usize,
+    pub bottom: usize,
+    pub left: usize,
+    pub right: usize,
+    pub width: f64,
+    pub h0: f64,
+}
+
+/// Everything a stage carries from one step to the next: with the solver state, what a
+/// checkpoint needs to continue the stage exactly.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StageState {
+    /// The stage's full-size time step and the one in use (smaller while particles grow).
+    pub dt: f64,
+    pub step_dt: f64,
+    pub platen: Option<Platen>,
+    /// Settle: current particle scale and per-step growth factor, while growing.
+    pub growth: Option<(f64, f64)>,
+    pub paused: bool,
+    pub start_time: f64,
+    pub peak_ke: f64,
+    pub e_ref: f64,
+    pub work0: f64,
+    pub steps: u64,
+    pub last_stress: (f64, f64, f64),
+    pub curve: Vec<(f64, f64)>,
+    /// Wall seconds spent on this stage before a resume.
+    pub wall_before: f64,
+}
+
 /// Runs one stage; returns its summary entry.
-pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Value, Failure> {
+pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, saver: &mut dyn Saver) -> Result<Value, Failure> {
+    let st = begin_stage(s, stage, ctx)?;
+    continue_stage(s, stage, ctx, st, saver)
+}
+
+/// Writes checkpoints (the run driver implements it; `()` writes none).
+pub trait Saver {
+    fn save(&mut self, s: &Solver, stage: &StageState, ctx: &Context) -> Result<(), Failure>;
+}
+
+impl Saver for () {
+    fn save(&mut self, _: &Solver, _: &StageState, _: &Context) -> Result<(), Failure> {
+        Ok(())
+    }
+}
+
+/// Sets up a stage: motions, mass scaling, time step, and the kind's own preparation.
+pub fn begin_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<StageState, Failure> {
     let case = ctx.case;
-    let wall0 = Instant::now();
-    let timers0 = s.timers;
     s.set_motion(stage_motion(s, stage));
     s.set_mass_scale(stage.mass_scaling);
     let dt = time_step(case, s, stage)?;
-    let top = s.model.body_index("top");
-    let idx = |n: &str| s.model.body_index(n);
-    // stage-specific set-up
-    let mut platen = None; // (top, bottom, left, right, width, h0)
-    let mut growth: Option<(f64, f64)> = None; // (current scale, per-step factor)
+    let idx = |s: &Solver, n: &str| s.model.body_index(n);
+    let mut platen = None;
+    let mut growth: Option<(f64, f64)> = None;
     match &stage.kind {
         StageKind::Relax { .. } => {
-            if let Some(t) = top {
+            if let Some(t) = idx(s, "top") {
                 let gap = 0.05 * (extent(s, t, 1).1 - extent(s, t, 1).0).max(1e-3);
                 let lift = (sample_top(s) - extent(s, t, 1).0).max(0.0) + gap;
                 s.translate_body(t, [0.0, lift]);
             }
         }
         StageKind::Compress { .. } => {
-            let (t, b, l, r) = (
-                idx("top").unwrap(),
-                idx("bottom").unwrap(),
-                idx("left").unwrap(),
-                idx("right").unwrap(),
-            );
+            let (t, b, l, r) = (idx(s, "top").unwrap(), idx(s, "bottom").unwrap(), idx(s, "left").unwrap(), idx(s, "right").unwrap());
             let drop = extent(s, t, 1).0 - sample_top(s);
             if drop > 0.0 && sample_top(s).is_finite() {
                 s.translate_body(t, [0.0, -drop]);
             }
             let width = extent(s, r, 0).0 - extent(s, l, 0).1;
             let h0 = extent(s, t, 1).0 - extent(s, b, 1).1;
-            platen = Some((t, b, l, r, width, h0));
+            platen = Some(Platen { top: t, bottom: b, left: l, right: r, width, h0 });
             ctx.records.stress = "step,time,strain,stress,lateral_stress\n".into();
         }
         StageKind::Settle { .. } => {
@@ -154,114 +199,89 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         }
         StageKind::Dynamic { .. } => {}
     }
-    let track = case.output.energy_every > 0;
-    let gravity = [
-        stage.gravity[0] / stage.mass_scaling,
-        stage.gravity[1] / stage.mass_scaling,
-    ];
-    let settings = |dt: f64| StepSettings {
-        dt,
-        gravity,
-        track_energy: track,
-        measure: false,
-        local_damping: stage.local_damping,
-    };
-    let mut set = settings(if let Some((s0, _)) = growth {
-        dt * s0
-    } else {
-        dt
-    });
-    let start_time = s.time;
-    let mut peak_ke: f64 = 0.0;
-    let mut e_ref = checks::total_energy(s);
-    let work0 = s.ledger.work;
-    let mut steps = 0u64;
-    let mut ended_by = "max_steps";
-    let mut last_stress: (f64, f64, f64) = (0.0, 0.0, 0.0);
-    let mut curve: Vec<(f64, f64)> = Vec::new();
-    let record_stress = |s: &Solver,
-                         steps: u64,
-                         ctx: &mut Context,
-                         curve: &mut Vec<(f64, f64)>|
-     -> (f64, f64, f64) {
-        let (t, _b, l, r, width, h0) = platen.unwrap();
-        let f = s.body_forces();
-        let disp = s.platen_travel;
-        let strain = disp / h0;
-        let stress = f[t][1] / width;
-        let h = h0 - disp;
-        let lateral = 0.5 * (f[r][0] - f[l][0]) / h;
-        let _ = writeln!(
-            ctx.records.stress,
-            "{},{},{},{},{}",
-            ctx.global_step,
-            num(s.time),
-            num(strain),
-            num(stress),
-            num(lateral)
-        );
-        curve.push((strain, stress));
-        let _ = steps;
-        (strain, stress, lateral)
-    };
     s.platen_travel = 0.0;
+    let mut st = StageState {
+        dt,
+        step_dt: growth.map_or(dt, |(s0, _)| dt * s0),
+        platen,
+        growth,
+        paused: false,
+        start_time: s.time,
+        peak_ke: 0.0,
+        e_ref: checks::total_energy(s),
+        work0: s.ledger.work,
+        steps: 0,
+        last_stress: (0.0, 0.0, 0.0),
+        curve: Vec::new(),
+        wall_before: 0.0,
+    };
     if platen.is_some() {
-        last_stress = record_stress(s, 0, ctx, &mut curve);
+        st.last_stress = record_stress(s, &mut st, ctx);
     }
+    Ok(st)
+}
+
+/// One row of stress_strain.csv: strain = platen travel / h0, stress = vertical force on the
+/// platen / width, lateral stress = mean side-wall normal force / current height.
+fn record_stress(s: &Solver, st: &mut StageState, ctx: &mut Context) -> (f64, f64, f64) {
+    let p = st.platen.expect("compress stage");
+    let f = s.body_forces();
+    let disp = s.platen_travel;
+    let strain = disp / p.h0;
+    let stress = f[p.top][1] / p.width;
+    let lateral = 0.5 * (f[p.right][0] - f[p.left][0]) / (p.h0 - disp);
+    let _ = writeln!(ctx.records.stress, "{},{},{},{},{}", ctx.global_step, num(s.time), num(strain), num(stress), num(lateral));
+    st.curve.push((strain, stress));
+    (strain, stress, lateral)
+}
+
+/// Steps a stage from `st` to its end.
+pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: StageState, saver: &mut dyn Saver) -> Result<Value, Failure> {
+    let case = ctx.case;
+    let wall0 = Instant::now();
+    let timers0 = s.timers;
+    let track = case.output.energy_every > 0;
+    let gravity = [stage.gravity[0] / stage.mass_scaling, stage.gravity[1] / stage.mass_scaling];
+    let mut set = StepSettings { dt: st.step_dt, gravity, track_energy: track, measure: false, local_damping: stage.local_damping };
+    let mut ended_by = "max_steps";
     ctx.progress.start_stage(&stage.name, stage.max_steps);
-    let mut paused = false;
     loop {
-        if growth.is_some() && steps % GROWTH_CHECK_EVERY == 0 {
-            paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
+        if st.growth.is_some() && st.steps % GROWTH_CHECK_EVERY == 0 {
+            st.paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
         }
-        if let (Some((scale, k)), false) = (growth, paused) {
+        if let (Some((scale, k)), false) = (st.growth, st.paused) {
             let next = (scale * k).min(1.0);
             s.scale_particles(next / scale);
-            set.dt = dt * next; // the critical step scales with the element size
-            growth = if next >= 1.0 { None } else { Some((next, k)) };
-            if growth.is_none() {
+            set.dt = st.dt * next; // the critical step scales with the element size
+            st.growth = if next >= 1.0 { None } else { Some((next, k)) };
+            if st.growth.is_none() {
                 // full size: displacements count from here
                 s.model.x_ref = s.model.x.clone();
-                set.dt = dt;
-                e_ref = checks::total_energy(s);
+                set.dt = st.dt;
+                st.e_ref = checks::total_energy(s);
             }
         }
+        st.step_dt = set.dt;
         set.measure = track && ctx.global_step % case.output.energy_every == 0;
         s.step(&set);
-        steps += 1;
+        st.steps += 1;
         ctx.global_step += 1;
-        if let StageKind::Compress {
-            platen_velocity, ..
-        } = stage.kind
-        {
+        if let StageKind::Compress { platen_velocity, .. } = stage.kind {
             s.platen_travel += platen_velocity * set.dt;
         }
         if let Some((t, j)) = s.inverted {
-            return Err(checks::located(
-                s,
-                stage,
-                format!("inverted element (J = {j:.3e})"),
-                checks::where_tri(s, t),
-            )
-            .into());
+            return Err(checks::located(s, stage, format!("inverted element (J = {j:.3e})"), checks::where_tri(s, t)).into());
         }
-        if stage.velocity_reset_every > 0 && steps % stage.velocity_reset_every == 0 {
+        if stage.velocity_reset_every > 0 && st.steps % stage.velocity_reset_every == 0 {
             s.reset_velocities();
         }
-        if steps % case.solver.check_every == 0 {
-            checks::check(
-                s,
-                stage,
-                &ctx.domain,
-                e_ref,
-                s.ledger.work - work0,
-                growth.is_some(),
-            )?;
+        if st.steps % case.solver.check_every == 0 {
+            checks::check(s, stage, &ctx.domain, st.e_ref, s.ledger.work - st.work0, st.growth.is_some())?;
         }
         if let Some((t, row)) = s.last_energy.take() {
             ctx.records.energy_row(ctx.global_step - 1, t, &row);
         }
-        if !ctx.history.is_empty() && steps % stage.record_every == 0 {
+        if !ctx.history.is_empty() && st.steps % stage.record_every == 0 {
             let hist = ctx.history.clone();
             ctx.records.body_rows(s, ctx.global_step, &hist);
         }
@@ -271,30 +291,20 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
                 ctx.next_frame = Some(t + case.output.frame_every);
             }
         }
-        // stop criteria
         let done = match &stage.kind {
-            StageKind::Settle { until_max_overlap } => {
-                growth.is_none()
-                    && steps % 100 == 0
-                    && checks::max_relative_overlap(s) < *until_max_overlap
-            }
-            StageKind::Relax {
-                until_kinetic_ratio,
-            } => {
+            StageKind::Settle { until_max_overlap } => st.growth.is_none() && st.steps % 100 == 0 && checks::max_relative_overlap(s) < *until_max_overlap,
+            StageKind::Relax { until_kinetic_ratio } => {
                 let ke = crate::solver::energy::kinetic(s);
-                peak_ke = peak_ke.max(ke);
-                steps % 100 == 0
-                    && steps >= 1000
-                    && peak_ke > 0.0
-                    && ke < until_kinetic_ratio * peak_ke
+                st.peak_ke = st.peak_ke.max(ke);
+                st.steps % 100 == 0 && st.steps >= 1000 && st.peak_ke > 0.0 && ke < until_kinetic_ratio * st.peak_ke
             }
             StageKind::Compress { until_strain, .. } => {
-                if steps % stage.record_every == 0 {
-                    last_stress = record_stress(s, steps, ctx, &mut curve);
+                if st.steps % stage.record_every == 0 {
+                    st.last_stress = record_stress(s, &mut st, ctx);
                 }
-                s.platen_travel / platen.unwrap().5 >= *until_strain
+                s.platen_travel / st.platen.unwrap().h0 >= *until_strain
             }
-            StageKind::Dynamic { duration: Some(d) } => s.time - start_time >= d - 0.5 * set.dt,
+            StageKind::Dynamic { duration: Some(d) } => s.time - st.start_time >= d - 0.5 * set.dt,
             StageKind::Dynamic { duration: None } => false,
         };
         if done {
@@ -305,29 +315,37 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
             };
             break;
         }
-        if steps >= stage.max_steps {
+        if st.steps >= stage.max_steps {
             break;
         }
-        if ctx.interrupted.load(Ordering::Relaxed) {
+        let every = case.output.checkpoint_every;
+        let interrupted = ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
+        if every > 0 && (ctx.global_step % every == 0 || interrupted) {
+            st.wall_before += wall0.elapsed().as_secs_f64();
+            saver.save(s, &st, ctx)?;
+            st.wall_before -= wall0.elapsed().as_secs_f64();
+        }
+        if interrupted {
             return Err(Failure::Interrupted);
         }
-        ctx.progress.update(steps, s.time, growth.map(|g| g.0));
+        ctx.progress.update(st.steps, s.time, st.growth.map(|g| g.0));
     }
-    if platen.is_some() && steps % stage.record_every != 0 {
-        last_stress = record_stress(s, steps, ctx, &mut curve);
+    if st.platen.is_some() && st.steps % stage.record_every != 0 {
+        st.last_stress = record_stress(s, &mut st, ctx);
     }
     ctx.progress.finish();
     s.set_mass_scale(1.0);
-    let wall = wall0.elapsed().as_secs_f64();
+    let wall = st.wall_before + wall0.elapsed().as_secs_f64();
     let tris = s.active_tris.len() as f64;
     let t = s.timers;
     let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
+    let steps = st.steps;
     let mut v = json!({
         "name": stage.name,
         "kind": stage.kind.word(),
         "steps": steps,
         "time_step": set.dt,
-        "sim_time": s.time - start_time,
+        "sim_time": s.time - st.start_time,
         "wall_seconds": wall,
         "element_steps_per_second": if wall > 0.0 { tris * steps as f64 / wall } else { 0.0 },
         "ended_by": ended_by,
@@ -341,7 +359,7 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         "contact_pairs": s.pairs.len(),
         "detections": s.detections,
     });
-    if let Some((scale, _)) = growth {
+    if let Some((scale, _)) = st.growth {
         return Err(checks::located(
             s,
             stage,
@@ -354,18 +372,15 @@ pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<Val
         v["max_relative_overlap"] = json!(checks::max_relative_overlap(s));
         v["overlap_area_fraction"] = json!(checks::overlap_area_fraction(s));
     }
-    if platen.is_some() {
-        let fit = super::modulus::fit(&curve);
+    if st.platen.is_some() {
+        let fit = super::modulus::fit(&st.curve);
         v["constrained_modulus"] = json!(fit.as_ref().map(|f| f.modulus));
         v["modulus_strain_range"] = json!(fit.as_ref().map(|f| [f.strain_lo, f.strain_hi]));
-        v["k0"] = json!(if last_stress.1.abs() > 0.0 {
-            last_stress.2 / last_stress.1
-        } else {
-            0.0
-        });
-        v["final_stress"] = json!(last_stress.1);
-        v["final_lateral_stress"] = json!(last_stress.2);
-        v["final_strain"] = json!(last_stress.0);
+        let ls = st.last_stress;
+        v["k0"] = json!(if ls.1.abs() > 0.0 { ls.2 / ls.1 } else { 0.0 });
+        v["final_stress"] = json!(ls.1);
+        v["final_lateral_stress"] = json!(ls.2);
+        v["final_strain"] = json!(ls.0);
     }
     Ok(v)
 }

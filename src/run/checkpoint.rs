@@ -1,0 +1,175 @@
+//! Checkpoints: the whole state of a run between two steps, written atomically to
+//! `checkpoint.json` every `output.checkpoint_every` steps and on an interruption. `--resume`
+//! rebuilds the scene from the case (deterministic), overwrites the evolving state with the
+//! checkpoint's, and continues; the outputs are byte-identical to an uninterrupted run.
+//! Floats are written as shortest round-trip decimals and read back exactly.
+
+use super::record::Records;
+use super::stage::{Context, Saver, StageState};
+use crate::case::{Case, Motion};
+use crate::error::{CaseError, Failure, RunError};
+use crate::geom::Vec2;
+use crate::output::atomic;
+use crate::solver::{Pair, Solver};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+pub const FILE: &str = "checkpoint.json";
+
+/// The evolving part of the solver (the rest is rebuilt from the case).
+#[derive(Serialize, Deserialize)]
+pub struct SolverState {
+    x: Vec<Vec2>,
+    x_ref: Vec<Vec2>,
+    v: Vec<Vec2>,
+    mass: Vec<f64>,
+    inv_x0: Vec<[f64; 4]>,
+    a0: Vec<f64>,
+    pairs: Vec<(u32, u32, [f64; 6])>,
+    buffer: f64,
+    travel: f64,
+    detections: u64,
+    time: f64,
+    step_count: u64,
+    work: f64,
+    dissipated: f64,
+    inflation: Option<(bool, f64)>,
+    platen_travel: f64,
+    mass_scale: f64,
+    motion: Vec<Motion>,
+}
+
+impl SolverState {
+    fn of(s: &Solver) -> SolverState {
+        let m = &s.model;
+        SolverState {
+            x: m.x.clone(),
+            x_ref: m.x_ref.clone(),
+            v: m.v.clone(),
+            mass: m.mass.clone(),
+            inv_x0: m.inv_x0.clone(),
+            a0: m.a0.clone(),
+            pairs: s.pairs.iter().map(|p| (p.a, p.b, p.slip)).collect(),
+            buffer: s.buffer,
+            travel: s.travel.min(f64::MAX), // JSON has no infinity; both force a detection
+            detections: s.detections,
+            time: s.time,
+            step_count: s.step_count,
+            work: s.ledger.work,
+            dissipated: s.ledger.dissipated,
+            inflation: s.inflation.as_ref().map(|i| (i.first, i.max_radius)),
+            platen_travel: s.platen_travel,
+            mass_scale: s.mass_scale,
+            motion: s.motion.clone(),
+        }
+    }
+
+    fn restore(self, s: &mut Solver) {
+        s.set_motion(self.motion);
+        let m = &mut s.model;
+        m.x = self.x;
+        m.x_ref = self.x_ref;
+        m.v = self.v;
+        m.mass = self.mass;
+        m.inv_x0 = self.inv_x0;
+        m.a0 = self.a0;
+        s.pairs = self.pairs.into_iter().map(|(a, b, slip)| Pair { a, b, slip }).collect();
+        s.buffer = self.buffer;
+        s.travel = self.travel;
+        s.detections = self.detections;
+        s.time = self.time;
+        s.step_count = self.step_count;
+        s.ledger.work = self.work;
+        s.ledger.dissipated = self.dissipated;
+        if let (Some(inf), Some((first, r))) = (s.inflation.as_mut(), self.inflation) {
+            inf.first = first;
+            inf.max_radius = r;
+        }
+        s.platen_travel = self.platen_travel;
+        s.mass_scale = self.mass_scale;
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Identifies the case (all validated settings but the output folder and thread count).
+    fingerprint: String,
+    /// Index of the stage in progress.
+    pub stage: usize,
+    pub stage_state: StageState,
+    solver: SolverState,
+    energy: String,
+    bodies: String,
+    stress: String,
+    frames: Vec<(f64, String)>,
+    pub next_frame: Option<f64>,
+    pub global_step: u64,
+    /// Summary entries of the stages already finished.
+    pub stages_done: Vec<Value>,
+}
+
+/// A case's fingerprint: FNV-1a of the debug form of every setting that shapes the results.
+pub fn fingerprint(case: &Case) -> String {
+    let text = format!(
+        "{} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+        case.run.seed, case.materials, case.contact, case.sample, case.mesh, case.bodies, case.fracture, case.solver, case.stages, case.output.frame_every, (&case.output.fields, &case.output.body_history, case.output.energy_every)
+    );
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Writes checkpoints for the run driver; remembers the finished stages' summaries.
+pub struct Writer {
+    pub path: PathBuf,
+    pub fingerprint: String,
+    pub stage: usize,
+    pub stages_done: Vec<Value>,
+}
+
+impl Saver for Writer {
+    fn save(&mut self, s: &Solver, st: &StageState, ctx: &Context) -> Result<(), Failure> {
+        let cp = Checkpoint {
+            fingerprint: self.fingerprint.clone(),
+            stage: self.stage,
+            stage_state: st.clone(),
+            solver: SolverState::of(s),
+            energy: ctx.records.energy.clone(),
+            bodies: ctx.records.bodies.clone(),
+            stress: ctx.records.stress.clone(),
+            frames: ctx.records.frames.clone(),
+            next_frame: ctx.next_frame,
+            global_step: ctx.global_step,
+            stages_done: self.stages_done.clone(),
+        };
+        let text = serde_json::to_vec(&cp).map_err(|e| RunError::Other(format!("cannot encode the checkpoint: {e}")))?;
+        atomic::write(&self.path, &text)?;
+        Ok(())
+    }
+}
+
+/// Reads the checkpoint of `case` from its output folder.
+pub fn read(case: &Case, dir: &Path) -> Result<Checkpoint, Failure> {
+    let path = dir.join(FILE);
+    let bad = |m: String| -> Failure { CaseError { file: Some(path.clone()), ..CaseError::new(m) }.into() };
+    let bytes = std::fs::read(&path).map_err(|e| bad(format!("--resume: no checkpoint to resume from ({e}); set output.checkpoint_every and run first")))?;
+    let cp: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| bad(format!("--resume: the checkpoint cannot be read: {e}")))?;
+    if cp.fingerprint != fingerprint(case) {
+        return Err(bad("--resume: the checkpoint belongs to another case (or to other settings of this one)".into()));
+    }
+    Ok(cp)
+}
+
+/// Puts a checkpoint's state into a freshly built solver and records.
+pub fn restore(cp: Checkpoint, s: &mut Solver, records: &mut Records) -> (usize, StageState, Option<f64>, u64, Vec<Value>) {
+    cp.solver.restore(s);
+    records.energy = cp.energy;
+    records.bodies = cp.bodies;
+    records.stress = cp.stress;
+    records.frames = cp.frames;
+    (cp.stage, cp.stage_state, cp.next_frame, cp.global_step, cp.stages_done)
+}
