@@ -69,13 +69,18 @@ pub(crate) fn coulomb(slip: f64, kt: f64, cap: f64) -> Slide {
 }
 
 /// Friction of one ordering, added into `fc`, `ft`; updates the three slips of its edges.
+///
+/// `sm_t`: the target's potential pieces as a set of barycentric indices (bit `m`: $\lambda_m$
+/// enters $\varphi_t = 3\min\lambda_m$; `0b111` for the plain potential, see masked.rs); the
+/// target height $h_t$ of $k_t$ is taken over the active piece's edge.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn friction_ordering(
+pub(crate) fn friction_ordering(
     c: &Tri,
     vc: &[Vec2; 3],
     len_c: &[f64; 3],
     t: &Tri,
+    sm_t: u8,
     vt: &[Vec2; 3],
     len_t: &[f64; 3],
     lam: &[[f64; 3]; 3],
@@ -114,14 +119,14 @@ fn friction_ordering(
                 - (lm[0] * vt[0][1] + lm[1] * vt[1][1] + lm[2] * vt[2][1]),
         ];
         let s = slip[i] + dot(vrel, et) * dt;
-        // target edge nearest to the midpoint: the smallest barycentric
-        let k = if lm[0] <= lm[1] && lm[0] <= lm[2] {
-            0
-        } else if lm[1] <= lm[2] {
-            1
-        } else {
-            2
-        };
+        // target edge nearest to the midpoint: the smallest barycentric (among the potential's
+        // pieces; ties go to the lower index)
+        let mut k = sm_t.trailing_zeros() as usize;
+        for q in k + 1..3 {
+            if (sm_t >> q) & 1 == 1 && lm[q] < lm[k] {
+                k = q;
+            }
+        }
         // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
         let kt = 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2;
         let r = coulomb(s, kt, law.mu * f_n);
@@ -171,10 +176,10 @@ pub fn pair_forces(
     let len_b = edge_lengths(&g.tb);
     let (sa, sb) = slip.split_at_mut(3);
     friction_ordering(
-        &g.ta, va, &len_a, &g.tb, vb, &len_b, &g.lab, &g.ha, law, dt, sa, fa, fb, &mut out,
+        &g.ta, va, &len_a, &g.tb, 0b111, vb, &len_b, &g.lab, &g.ha, law, dt, sa, fa, fb, &mut out,
     );
     friction_ordering(
-        &g.tb, vb, &len_b, &g.ta, va, &len_a, &g.lba, &g.hb, law, dt, sb, fb, fa, &mut out,
+        &g.tb, vb, &len_b, &g.ta, 0b111, va, &len_a, &g.lba, &g.hb, law, dt, sb, fb, fa, &mut out,
     );
     out.depth = depth_of(&g.lab, &g.tb, &len_b).max(depth_of(&g.lba, &g.ta, &len_a));
     out

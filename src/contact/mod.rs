@@ -4,18 +4,25 @@
 //!   integral of the normal contact force, and the contact energy [`pair_energy`].
 //! * [`friction`]: Coulomb friction with a tangential penalty and a slip history per contactor
 //!   edge (theory.md §2.4), and the full per-pair kernel [`pair_forces`].
+//! * [`masked`]: the surface-aware potential $\varphi = 3\min_{k\in\text{boundary}}\lambda_k$ that
+//!   vanishes only on a triangle's boundary edges (no force valley at inner edges), with
+//!   [`pair_forces_masked`], [`normal_forces_masked`], [`pair_energy_masked`].
 //!
 //! Every kernel is a pure function over fixed arrays (no allocation, no panics) that **adds** its
 //! forces to the caller's accumulators. Units are per unit thickness: forces N/m, energies J/m.
 
 pub mod broad;
 pub mod friction;
+pub mod masked;
 pub mod potential;
 
+#[cfg(test)]
+mod masked_tests;
 #[cfg(test)]
 mod tests;
 
 pub use friction::pair_forces;
+pub use masked::{normal_forces_masked, pair_energy_masked, pair_forces_masked};
 pub use potential::{normal_forces, pair_energy};
 
 /// Contact law of one pair: normal penalty `pn` (Pa), tangential penalty `pt` (Pa) and Coulomb

@@ -118,6 +118,20 @@ impl EdgeHit {
 /// $\varphi_t = 3\min_k\lambda_k$ exactly (theory.md §2.3 steps 3–5).
 #[inline(always)]
 pub(crate) fn clip_integrate(la: &[f64; 3], lb: &[f64; 3]) -> EdgeHit {
+    clip_integrate_lines(la, lb, la, lb)
+}
+
+/// [`clip_integrate`] with the clip by the barycentrics `la`, `lb` and the integrand
+/// $3\min_k\ell_k(s)$ of the lines `ea`, `eb` (endpoint values): `ea = la`, `eb = lb` for the
+/// plain potential; the masked potential (masked.rs) replaces the lines of non-boundary edges by
+/// a large constant that is never minimal.
+#[inline(always)]
+pub(crate) fn clip_integrate_lines(
+    la: &[f64; 3],
+    lb: &[f64; 3],
+    ea: &[f64; 3],
+    eb: &[f64; 3],
+) -> EdgeHit {
     // branch-free clip: λ_k(s) = a + s(b − a) ≥ 0; the division is only used where a and b differ
     // in sign, so 0/0 or x/0 (a = b) is never selected
     let (mut s0, mut s1) = (0.0f64, 1.0f64);
@@ -132,6 +146,7 @@ pub(crate) fn clip_integrate(la: &[f64; 3], lb: &[f64; 3]) -> EdgeHit {
     if outside || s1 <= s0 {
         return EdgeHit::default();
     }
+    let (la, lb) = (ea, eb);
     let d = [lb[0] - la[0], lb[1] - la[1], lb[2] - la[2]];
     let line = |k: usize, s: f64| la[k] + s * d[k];
     let phi = |s: f64| line(0, s).min(line(1, s)).min(line(2, s)).max(0.0);
@@ -211,7 +226,7 @@ pub(crate) struct PairGeom {
 }
 
 #[inline]
-fn bbox_apart(xa: &[Vec2; 3], xb: &[Vec2; 3]) -> bool {
+pub(crate) fn bbox_apart(xa: &[Vec2; 3], xb: &[Vec2; 3]) -> bool {
     let lo = |x: &[Vec2; 3], c: usize| x[0][c].min(x[1][c]).min(x[2][c]);
     let hi = |x: &[Vec2; 3], c: usize| x[0][c].max(x[1][c]).max(x[2][c]);
     hi(xa, 0) < lo(xb, 0) || hi(xb, 0) < lo(xa, 0) || hi(xa, 1) < lo(xb, 1) || hi(xb, 1) < lo(xa, 1)
@@ -219,7 +234,7 @@ fn bbox_apart(xa: &[Vec2; 3], xb: &[Vec2; 3]) -> bool {
 
 /// All three nodes on or outside one edge line of the target (separating axis).
 #[inline]
-fn outside_an_edge(l: &[[f64; 3]; 3]) -> bool {
+pub(crate) fn outside_an_edge(l: &[[f64; 3]; 3]) -> bool {
     (0..3).any(|k| l[0][k].max(l[1][k]).max(l[2][k]) <= 0.0)
 }
 
@@ -352,29 +367,33 @@ pub fn normal_forces(
 // ---------------------------------------------------------------------------------------------
 // Contact energy by polygon clipping (independent of the boundary-integral kernel above)
 
-const MAXV: usize = 12;
+pub(crate) const MAXV: usize = 12;
 
 #[derive(Clone, Copy)]
-struct Poly {
-    v: [Vec2; MAXV],
-    n: usize,
+pub(crate) struct Poly {
+    pub v: [Vec2; MAXV],
+    pub n: usize,
 }
 
 impl Poly {
-    fn tri(p: &[Vec2; 3]) -> Poly {
+    pub(crate) fn tri(p: &[Vec2; 3]) -> Poly {
         let mut v = [[0.0; 2]; MAXV];
         v[..3].copy_from_slice(p);
         Poly { v, n: 3 }
     }
 
     /// Keep the part left of the directed line `a → b` (Sutherland–Hodgman step).
-    fn clip(&self, a: Vec2, b: Vec2) -> Poly {
+    pub(crate) fn clip(&self, a: Vec2, b: Vec2) -> Poly {
+        let ab = sub(b, a);
+        self.clip_by(|p: Vec2| cross(ab, sub(p, a)))
+    }
+
+    /// Keep the part where the affine function `side` is $\ge 0$ (Sutherland–Hodgman step).
+    pub(crate) fn clip_by(&self, side: impl Fn(Vec2) -> f64) -> Poly {
         let mut out = Poly {
             v: [[0.0; 2]; MAXV],
             n: 0,
         };
-        let ab = sub(b, a);
-        let side = |p: Vec2| cross(ab, sub(p, a));
         for i in 0..self.n {
             let p = self.v[i];
             let q = self.v[(i + 1) % self.n];
@@ -393,7 +412,7 @@ impl Poly {
     }
 
     /// $\int \lambda\,dA$ of an affine function given by its nodal rule `f`, by a fan of triangles.
-    fn integrate(&self, f: impl Fn(Vec2) -> f64) -> f64 {
+    pub(crate) fn integrate(&self, f: impl Fn(Vec2) -> f64) -> f64 {
         let mut s = 0.0;
         for i in 1..self.n.saturating_sub(1) {
             let (p, q, r) = (self.v[0], self.v[i], self.v[i + 1]);

@@ -5,12 +5,12 @@ use super::potential::{clip_integrate, normal_ordering, EdgeHit, PairGeom, Tri};
 use super::*;
 use crate::geom::{cross, Vec2};
 
-const PN: f64 = 1e9;
+pub(super) const PN: f64 = 1e9;
 
 /// splitmix64: deterministic test randomness without an RNG API.
-struct Mix(u64);
+pub(super) struct Mix(pub u64);
 impl Mix {
-    fn next(&mut self) -> f64 {
+    pub(super) fn next(&mut self) -> f64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
@@ -18,12 +18,12 @@ impl Mix {
         z ^= z >> 31;
         (z >> 11) as f64 / (1u64 << 53) as f64
     }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(super) fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next()
     }
 }
 
-fn area2(t: &[Vec2; 3]) -> f64 {
+pub(super) fn area2(t: &[Vec2; 3]) -> f64 {
     cross(
         [t[1][0] - t[0][0], t[1][1] - t[0][1]],
         [t[2][0] - t[0][0], t[2][1] - t[0][1]],
@@ -31,7 +31,7 @@ fn area2(t: &[Vec2; 3]) -> f64 {
 }
 
 /// A random, not too flat, counter-clockwise triangle around `c` of size ~`r`.
-fn random_tri(rng: &mut Mix, c: Vec2, r: f64) -> [Vec2; 3] {
+pub(super) fn random_tri(rng: &mut Mix, c: Vec2, r: f64) -> [Vec2; 3] {
     loop {
         let t = [0, 1, 2].map(|_| [c[0] + rng.range(-r, r), c[1] + rng.range(-r, r)]);
         let a2 = area2(&t);
@@ -49,7 +49,7 @@ fn random_tri(rng: &mut Mix, c: Vec2, r: f64) -> [Vec2; 3] {
 }
 
 /// Random overlapping pairs plus the three named configurations.
-fn pairs() -> Vec<([Vec2; 3], [Vec2; 3])> {
+pub(super) fn pairs() -> Vec<([Vec2; 3], [Vec2; 3])> {
     let mut rng = Mix(2024);
     let mut v = Vec::new();
     while v.len() < 40 {
@@ -76,7 +76,7 @@ fn pairs() -> Vec<([Vec2; 3], [Vec2; 3])> {
     v
 }
 
-fn add_all(f: &[Vec2; 3], g: &[Vec2; 3]) -> Vec2 {
+pub(super) fn add_all(f: &[Vec2; 3], g: &[Vec2; 3]) -> Vec2 {
     let mut s = [0.0, 0.0];
     for p in f.iter().chain(g.iter()) {
         s[0] += p[0];
@@ -85,7 +85,7 @@ fn add_all(f: &[Vec2; 3], g: &[Vec2; 3]) -> Vec2 {
     s
 }
 
-fn fmax(f: &[Vec2; 3], g: &[Vec2; 3]) -> f64 {
+pub(super) fn fmax(f: &[Vec2; 3], g: &[Vec2; 3]) -> f64 {
     f.iter()
         .chain(g.iter())
         .flatten()
@@ -264,7 +264,7 @@ fn total_force_matches_area_integral() {
     }
 }
 
-fn moment(x: &[Vec2; 3], f: &[Vec2; 3]) -> f64 {
+pub(super) fn moment(x: &[Vec2; 3], f: &[Vec2; 3]) -> f64 {
     (0..3).map(|i| cross(x[i], f[i])).sum()
 }
 
