@@ -208,6 +208,10 @@ pub struct Stage {
     /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ, gravity keeps the true weight, the
     /// time step grows by √κ. For quasi-static stages only; check its effect (README).
     pub mass_scaling: f64,
+    /// Coulomb friction between bodies in this stage (default: off while settling, so that the
+    /// growing particles can slide into a dense packing instead of jamming in frictional arches;
+    /// on otherwise).
+    pub friction: bool,
     pub max_steps: u64,
     pub record_every: u64,
     /// Settle stages: steps over which the particles grow from shrunken to inflated size

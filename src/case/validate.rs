@@ -703,6 +703,9 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
     }
     Ok(Stage {
         velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        friction: s
+            .friction
+            .unwrap_or(!matches!(kind, StageKind::Settle { .. })),
         mass_scaling: {
             let kappa = s.mass_scaling.unwrap_or(1.0);
             if !(kappa.is_finite() && kappa >= 1.0) {

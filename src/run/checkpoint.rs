@@ -74,7 +74,11 @@ impl SolverState {
         m.mass = self.mass;
         m.inv_x0 = self.inv_x0;
         m.a0 = self.a0;
-        s.pairs = self.pairs.into_iter().map(|(a, b, slip)| Pair { a, b, slip }).collect();
+        s.pairs = self
+            .pairs
+            .into_iter()
+            .map(|(a, b, slip)| Pair { a, b, slip })
+            .collect();
         s.buffer = self.buffer;
         s.travel = self.travel;
         s.detections = self.detections;
@@ -113,7 +117,21 @@ pub struct Checkpoint {
 pub fn fingerprint(case: &Case) -> String {
     let text = format!(
         "{} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-        case.run.seed, case.materials, case.contact, case.sample, case.mesh, case.bodies, case.fracture, case.solver, case.stages, case.output.frame_every, (&case.output.fields, &case.output.body_history, case.output.energy_every)
+        case.run.seed,
+        case.materials,
+        case.contact,
+        case.sample,
+        case.mesh,
+        case.bodies,
+        case.fracture,
+        case.solver,
+        case.stages,
+        case.output.frame_every,
+        (
+            &case.output.fields,
+            &case.output.body_history,
+            case.output.energy_every
+        )
     );
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
@@ -146,7 +164,8 @@ impl Saver for Writer {
             global_step: ctx.global_step,
             stages_done: self.stages_done.clone(),
         };
-        let text = serde_json::to_vec(&cp).map_err(|e| RunError::Other(format!("cannot encode the checkpoint: {e}")))?;
+        let text = serde_json::to_vec(&cp)
+            .map_err(|e| RunError::Other(format!("cannot encode the checkpoint: {e}")))?;
         atomic::write(&self.path, &text)?;
         Ok(())
     }
@@ -155,21 +174,41 @@ impl Saver for Writer {
 /// Reads the checkpoint of `case` from its output folder.
 pub fn read(case: &Case, dir: &Path) -> Result<Checkpoint, Failure> {
     let path = dir.join(FILE);
-    let bad = |m: String| -> Failure { CaseError { file: Some(path.clone()), ..CaseError::new(m) }.into() };
+    let bad = |m: String| -> Failure {
+        CaseError {
+            file: Some(path.clone()),
+            ..CaseError::new(m)
+        }
+        .into()
+    };
     let bytes = std::fs::read(&path).map_err(|e| bad(format!("--resume: no checkpoint to resume from ({e}); set output.checkpoint_every and run first")))?;
-    let cp: Checkpoint = serde_json::from_slice(&bytes).map_err(|e| bad(format!("--resume: the checkpoint cannot be read: {e}")))?;
+    let cp: Checkpoint = serde_json::from_slice(&bytes)
+        .map_err(|e| bad(format!("--resume: the checkpoint cannot be read: {e}")))?;
     if cp.fingerprint != fingerprint(case) {
-        return Err(bad("--resume: the checkpoint belongs to another case (or to other settings of this one)".into()));
+        return Err(bad(
+            "--resume: the checkpoint belongs to another case (or to other settings of this one)"
+                .into(),
+        ));
     }
     Ok(cp)
 }
 
 /// Puts a checkpoint's state into a freshly built solver and records.
-pub fn restore(cp: Checkpoint, s: &mut Solver, records: &mut Records) -> (usize, StageState, Option<f64>, u64, Vec<Value>) {
+pub fn restore(
+    cp: Checkpoint,
+    s: &mut Solver,
+    records: &mut Records,
+) -> (usize, StageState, Option<f64>, u64, Vec<Value>) {
     cp.solver.restore(s);
     records.energy = cp.energy;
     records.bodies = cp.bodies;
     records.stress = cp.stress;
     records.frames = cp.frames;
-    (cp.stage, cp.stage_state, cp.next_frame, cp.global_step, cp.stages_done)
+    (
+        cp.stage,
+        cp.stage_state,
+        cp.next_frame,
+        cp.global_step,
+        cp.stages_done,
+    )
 }

@@ -114,6 +114,26 @@ pub fn max_depth_ratio(s: &Solver) -> f64 {
     worst
 }
 
+/// The touching pair with the largest depth ratio (see [`max_depth_ratio`]).
+pub fn deepest_pair(s: &Solver) -> Option<(u32, u32)> {
+    let m = &s.model;
+    let h = |t: u32| {
+        let x = m.tri_x(t as usize);
+        geom::min_altitude(x[0], x[1], x[2])
+    };
+    let mut worst = (0.0, None);
+    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
+        if r.out.touching {
+            let d = geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
+                / h(p.a).min(h(p.b));
+            if d > worst.0 {
+                worst = (d, Some((p.a, p.b)));
+            }
+        }
+    }
+    worst.1
+}
+
 /// Σ overlap area of every candidate pair / solid area of the free bodies.
 pub fn overlap_area_fraction(s: &Solver) -> f64 {
     let m = &s.model;

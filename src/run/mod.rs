@@ -85,12 +85,19 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
             Some(b) => history.push(b),
             None => {
                 let particles = scene.sample.as_ref().map_or(0, |s| s.particles);
-                let msg = format!("no body is named \"{n}\"; the sample has particles p0 … p{}", particles.saturating_sub(1));
+                let msg = format!(
+                    "no body is named \"{n}\"; the sample has particles p0 … p{}",
+                    particles.saturating_sub(1)
+                );
                 return Err(case.source.error("output.body_history", msg).into());
             }
         }
     }
-    let checkpoint = if resume { Some(checkpoint::read(case, &case.run.output)?) } else { None };
+    let checkpoint = if resume {
+        Some(checkpoint::read(case, &case.run.output)?)
+    } else {
+        None
+    };
     app::prepare_output(case)?;
     app::write_sample(case, &scene)?;
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
@@ -106,7 +113,9 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         quiet,
         progress: progress::Progress::new(quiet),
         // test hook: behave as if Ctrl-C came after this many steps (for interrupt/resume tests)
-        interrupt_at: std::env::var("FDEM_INTERRUPT_AT_STEP").ok().and_then(|v| v.parse().ok()),
+        interrupt_at: std::env::var("FDEM_INTERRUPT_AT_STEP")
+            .ok()
+            .and_then(|v| v.parse().ok()),
     };
     let mut writer = checkpoint::Writer {
         path: case.run.output.join(checkpoint::FILE),
@@ -118,13 +127,17 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     let mut resumed = None;
     match checkpoint {
         Some(cp) => {
-            let (stage, st, next_frame, global_step, done) = checkpoint::restore(cp, &mut solver, &mut ctx.records);
+            let (stage, st, next_frame, global_step, done) =
+                checkpoint::restore(cp, &mut solver, &mut ctx.records);
             ctx.next_frame = next_frame;
             ctx.global_step = global_step;
             writer.stage = stage;
             writer.stages_done = done;
             resumed = Some(st);
-            ctx.progress.line(&format!("resuming stage {} at step {global_step}", case.stages[stage].name));
+            ctx.progress.line(&format!(
+                "resuming stage {} at step {global_step}",
+                case.stages[stage].name
+            ));
         }
         None => ctx.records.frame(&solver)?,
     }
@@ -153,7 +166,9 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         }
     }
     // last frame (unless one was just taken at this time, or the run was interrupted)
-    if !matches!(outcome, Err(Failure::Interrupted)) && ctx.records.frames.last().map(|f| f.0) != Some(solver.time) {
+    if !matches!(outcome, Err(Failure::Interrupted))
+        && ctx.records.frames.last().map(|f| f.0) != Some(solver.time)
+    {
         ctx.records.frame(&solver)?;
     }
     let stages = &writer.stages_done;
@@ -162,7 +177,8 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     if let Err(e) = &outcome {
         summary["error"] = json!(e.to_string());
     }
-    ctx.records.flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
+    ctx.records
+        .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
     if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
         summary["constrained_modulus"] = st["constrained_modulus"].clone();
         summary["k0"] = st["k0"].clone();

@@ -144,7 +144,12 @@ pub struct StageState {
 }
 
 /// Runs one stage; returns its summary entry.
-pub fn run_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, saver: &mut dyn Saver) -> Result<Value, Failure> {
+pub fn run_stage(
+    s: &mut Solver,
+    stage: &Stage,
+    ctx: &mut Context,
+    saver: &mut dyn Saver,
+) -> Result<Value, Failure> {
     let st = begin_stage(s, stage, ctx)?;
     continue_stage(s, stage, ctx, st, saver)
 }
@@ -161,7 +166,11 @@ impl Saver for () {
 }
 
 /// Sets up a stage: motions, mass scaling, time step, and the kind's own preparation.
-pub fn begin_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<StageState, Failure> {
+pub fn begin_stage(
+    s: &mut Solver,
+    stage: &Stage,
+    ctx: &mut Context,
+) -> Result<StageState, Failure> {
     let case = ctx.case;
     s.set_motion(stage_motion(s, stage));
     s.set_mass_scale(stage.mass_scaling);
@@ -178,14 +187,26 @@ pub fn begin_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context) -> Result<S
             }
         }
         StageKind::Compress { .. } => {
-            let (t, b, l, r) = (idx(s, "top").unwrap(), idx(s, "bottom").unwrap(), idx(s, "left").unwrap(), idx(s, "right").unwrap());
+            let (t, b, l, r) = (
+                idx(s, "top").unwrap(),
+                idx(s, "bottom").unwrap(),
+                idx(s, "left").unwrap(),
+                idx(s, "right").unwrap(),
+            );
             let drop = extent(s, t, 1).0 - sample_top(s);
             if drop > 0.0 && sample_top(s).is_finite() {
                 s.translate_body(t, [0.0, -drop]);
             }
             let width = extent(s, r, 0).0 - extent(s, l, 0).1;
             let h0 = extent(s, t, 1).0 - extent(s, b, 1).1;
-            platen = Some(Platen { top: t, bottom: b, left: l, right: r, width, h0 });
+            platen = Some(Platen {
+                top: t,
+                bottom: b,
+                left: l,
+                right: r,
+                width,
+                h0,
+            });
             ctx.records.stress = "step,time,strain,stress,lateral_stress\n".into();
         }
         StageKind::Settle { .. } => {
@@ -230,24 +251,60 @@ fn record_stress(s: &Solver, st: &mut StageState, ctx: &mut Context) -> (f64, f6
     let strain = disp / p.h0;
     let stress = f[p.top][1] / p.width;
     let lateral = 0.5 * (f[p.right][0] - f[p.left][0]) / (p.h0 - disp);
-    let _ = writeln!(ctx.records.stress, "{},{},{},{},{}", ctx.global_step, num(s.time), num(strain), num(stress), num(lateral));
+    let _ = writeln!(
+        ctx.records.stress,
+        "{},{},{},{},{}",
+        ctx.global_step,
+        num(s.time),
+        num(strain),
+        num(stress),
+        num(lateral)
+    );
     st.curve.push((strain, stress));
     (strain, stress, lateral)
 }
 
 /// Steps a stage from `st` to its end.
-pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: StageState, saver: &mut dyn Saver) -> Result<Value, Failure> {
+pub fn continue_stage(
+    s: &mut Solver,
+    stage: &Stage,
+    ctx: &mut Context,
+    mut st: StageState,
+    saver: &mut dyn Saver,
+) -> Result<Value, Failure> {
     let case = ctx.case;
     let wall0 = Instant::now();
     let timers0 = s.timers;
     let track = case.output.energy_every > 0;
-    let gravity = [stage.gravity[0] / stage.mass_scaling, stage.gravity[1] / stage.mass_scaling];
-    let mut set = StepSettings { dt: st.step_dt, gravity, track_energy: track, measure: false, local_damping: stage.local_damping };
+    let gravity = [
+        stage.gravity[0] / stage.mass_scaling,
+        stage.gravity[1] / stage.mass_scaling,
+    ];
+    let mut set = StepSettings {
+        dt: st.step_dt,
+        gravity,
+        track_energy: track,
+        measure: false,
+        local_damping: stage.local_damping,
+    };
+    // packing (settle) uses the surface-aware potential: its deep overlaps find no valleys
+    s.surface_potential = matches!(stage.kind, StageKind::Settle { .. });
+    s.friction = stage.friction;
     let mut ended_by = "max_steps";
     ctx.progress.start_stage(&stage.name, stage.max_steps);
     loop {
         if st.growth.is_some() && st.steps % GROWTH_CHECK_EVERY == 0 {
             st.paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
+            if std::env::var_os("FDEM_DEBUG").is_some() && st.steps % 5000 == 0 {
+                let w = checks::deepest_pair(s);
+                eprintln!(
+                    "debug: step {} scale {:?} ratio {:.3} pair {:?}",
+                    st.steps,
+                    st.growth.map(|g| g.0),
+                    checks::max_depth_ratio(s),
+                    w.map(|(a, b)| (checks::where_tri(s, a), checks::where_tri(s, b)))
+                );
+            }
         }
         if let (Some((scale, k)), false) = (st.growth, st.paused) {
             let next = (scale * k).min(1.0);
@@ -266,17 +323,33 @@ pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: 
         s.step(&set);
         st.steps += 1;
         ctx.global_step += 1;
-        if let StageKind::Compress { platen_velocity, .. } = stage.kind {
+        if let StageKind::Compress {
+            platen_velocity, ..
+        } = stage.kind
+        {
             s.platen_travel += platen_velocity * set.dt;
         }
         if let Some((t, j)) = s.inverted {
-            return Err(checks::located(s, stage, format!("inverted element (J = {j:.3e})"), checks::where_tri(s, t)).into());
+            return Err(checks::located(
+                s,
+                stage,
+                format!("inverted element (J = {j:.3e})"),
+                checks::where_tri(s, t),
+            )
+            .into());
         }
         if stage.velocity_reset_every > 0 && st.steps % stage.velocity_reset_every == 0 {
             s.reset_velocities();
         }
         if st.steps % case.solver.check_every == 0 {
-            checks::check(s, stage, &ctx.domain, st.e_ref, s.ledger.work - st.work0, st.growth.is_some())?;
+            checks::check(
+                s,
+                stage,
+                &ctx.domain,
+                st.e_ref,
+                s.ledger.work - st.work0,
+                st.growth.is_some(),
+            )?;
         }
         if let Some((t, row)) = s.last_energy.take() {
             ctx.records.energy_row(ctx.global_step - 1, t, &row);
@@ -292,11 +365,20 @@ pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: 
             }
         }
         let done = match &stage.kind {
-            StageKind::Settle { until_max_overlap } => st.growth.is_none() && st.steps % 100 == 0 && checks::max_relative_overlap(s) < *until_max_overlap,
-            StageKind::Relax { until_kinetic_ratio } => {
+            StageKind::Settle { until_max_overlap } => {
+                st.growth.is_none()
+                    && st.steps % 100 == 0
+                    && checks::max_relative_overlap(s) < *until_max_overlap
+            }
+            StageKind::Relax {
+                until_kinetic_ratio,
+            } => {
                 let ke = crate::solver::energy::kinetic(s);
                 st.peak_ke = st.peak_ke.max(ke);
-                st.steps % 100 == 0 && st.steps >= 1000 && st.peak_ke > 0.0 && ke < until_kinetic_ratio * st.peak_ke
+                st.steps % 100 == 0
+                    && st.steps >= 1000
+                    && st.peak_ke > 0.0
+                    && ke < until_kinetic_ratio * st.peak_ke
             }
             StageKind::Compress { until_strain, .. } => {
                 if st.steps % stage.record_every == 0 {
@@ -319,7 +401,8 @@ pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: 
             break;
         }
         let every = case.output.checkpoint_every;
-        let interrupted = ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
+        let interrupted =
+            ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
         if every > 0 && (ctx.global_step % every == 0 || interrupted) {
             st.wall_before += wall0.elapsed().as_secs_f64();
             saver.save(s, &st, ctx)?;
@@ -328,13 +411,16 @@ pub fn continue_stage(s: &mut Solver, stage: &Stage, ctx: &mut Context, mut st: 
         if interrupted {
             return Err(Failure::Interrupted);
         }
-        ctx.progress.update(st.steps, s.time, st.growth.map(|g| g.0));
+        ctx.progress
+            .update(st.steps, s.time, st.growth.map(|g| g.0));
     }
     if st.platen.is_some() && st.steps % stage.record_every != 0 {
         st.last_stress = record_stress(s, &mut st, ctx);
     }
     ctx.progress.finish();
     s.set_mass_scale(1.0);
+    s.surface_potential = false;
+    s.friction = true;
     let wall = st.wall_before + wall0.elapsed().as_secs_f64();
     let tris = s.active_tris.len() as f64;
     let t = s.timers;

@@ -40,7 +40,20 @@ pub fn contact(s: &Solver) -> f64 {
     let normal: f64 = s
         .pairs
         .iter()
-        .map(|p| potential::pair_energy(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize), s.law.pn))
+        .map(|p| {
+            let (a, b) = (p.a as usize, p.b as usize);
+            if s.surface_potential {
+                potential::pair_energy_masked(
+                    &m.tri_x(a),
+                    m.surface_edges[a],
+                    &m.tri_x(b),
+                    m.surface_edges[b],
+                    s.law.pn,
+                )
+            } else {
+                potential::pair_energy(&m.tri_x(a), &m.tri_x(b), s.law.pn)
+            }
+        })
         .sum();
     let tangential: f64 = s.pair_out.iter().map(|r| r.out.tangential_energy).sum();
     normal + tangential

@@ -116,6 +116,11 @@ pub struct Solver {
     pub inverted: Option<(u32, f64)>,
     /// Platen displacement in the current compress stage (m).
     pub platen_travel: f64,
+    /// Use the surface-aware contact potential (zero on body outlines only, no force valleys at
+    /// inner edges: robust for the deep overlaps of packing) instead of Munjiza's per-triangle one.
+    pub surface_potential: bool,
+    /// Coulomb friction on (the contact law's μ) or off (μ = 0, as while packing).
+    pub friction: bool,
     /// Inertial mass scaling κ of the current stage: nodal masses are κ × the true ones, gravity
     /// is applied as g/κ so that weights stay true (see [`Solver::set_mass_scale`]).
     pub mass_scale: f64,
@@ -164,6 +169,8 @@ impl Solver {
             inverted: None,
             platen_travel: 0.0,
             mass_scale: 1.0,
+            surface_potential: false,
+            friction: true,
             body_diameter: Vec::new(),
             gather_ptr: Vec::new(),
             gather: Vec::new(),
@@ -216,6 +223,8 @@ impl Solver {
             inverted: None,
             platen_travel: self.platen_travel,
             mass_scale: self.mass_scale,
+            surface_potential: self.surface_potential,
+            friction: self.friction,
             body_diameter: self.body_diameter.clone(),
             gather_ptr: self.gather_ptr.clone(),
             gather: self.gather.clone(),

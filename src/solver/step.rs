@@ -114,18 +114,22 @@ impl Solver {
         // gather, node by node in a fixed order (parallel and deterministic); this also clears the
         // forces of the step before
         let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
-        self.model.f.par_chunks_mut(NODE_CHUNK).enumerate().for_each(|(c, fs)| {
-            for (k, f) in fs.iter_mut().enumerate() {
-                let n = c * NODE_CHUNK + k;
-                let mut sum = [0.0, 0.0];
-                for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
-                    let g = ef[(it / 3) as usize][(it % 3) as usize];
-                    sum[0] += g[0];
-                    sum[1] += g[1];
+        self.model
+            .f
+            .par_chunks_mut(NODE_CHUNK)
+            .enumerate()
+            .for_each(|(c, fs)| {
+                for (k, f) in fs.iter_mut().enumerate() {
+                    let n = c * NODE_CHUNK + k;
+                    let mut sum = [0.0, 0.0];
+                    for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
+                        let g = ef[(it / 3) as usize][(it % 3) as usize];
+                        sum[0] += g[0];
+                        sum[1] += g[1];
+                    }
+                    *f = sum;
                 }
-                *f = sum;
-            }
-        });
+            });
         if track {
             let p: f64 = self.elem_p.iter().sum();
             self.ledger.dissipated += p * s.dt;
@@ -164,7 +168,11 @@ impl Solver {
     /// Potential contact forces with Coulomb friction for every candidate pair (theory §2).
     fn contact_forces(&mut self, s: &StepSettings) {
         let m = &self.model;
-        let law = self.law;
+        let mut law = self.law;
+        if !self.friction {
+            law.mu = 0.0;
+        }
+        let surface = self.surface_potential;
         let dt = s.dt;
         self.pair_out
             .resize(self.pairs.len(), PairResult::default());
@@ -175,17 +183,33 @@ impl Solver {
                 for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
                     let (a, b) = (p.a as usize, p.b as usize);
                     let mut r = PairResult::default();
-                    r.out = potential::pair_forces(
-                        &m.tri_x(a),
-                        &m.tri_v(a),
-                        &m.tri_x(b),
-                        &m.tri_v(b),
-                        &law,
-                        dt,
-                        &mut p.slip,
-                        &mut r.fa,
-                        &mut r.fb,
-                    );
+                    r.out = if surface {
+                        potential::pair_forces_masked(
+                            &m.tri_x(a),
+                            m.surface_edges[a],
+                            &m.tri_v(a),
+                            &m.tri_x(b),
+                            m.surface_edges[b],
+                            &m.tri_v(b),
+                            &law,
+                            dt,
+                            &mut p.slip,
+                            &mut r.fa,
+                            &mut r.fb,
+                        )
+                    } else {
+                        potential::pair_forces(
+                            &m.tri_x(a),
+                            &m.tri_v(a),
+                            &m.tri_x(b),
+                            &m.tri_v(b),
+                            &law,
+                            dt,
+                            &mut p.slip,
+                            &mut r.fa,
+                            &mut r.fb,
+                        )
+                    };
                     *o = r;
                 }
             });
