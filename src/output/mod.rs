@@ -2,4 +2,5 @@
 //! ([`atomic::write`]): to a temporary name in the same folder, then renamed.
 
 pub mod atomic;
+pub mod plot;
 pub mod vtu;
