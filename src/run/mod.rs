@@ -182,6 +182,33 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
         summary["constrained_modulus"] = st["constrained_modulus"].clone();
         summary["k0"] = st["k0"].clone();
+        if let Some(curve) = st["curve"].as_array() {
+            let pts: Vec<(f64, f64)> = curve
+                .iter()
+                .filter_map(|p| Some((p[0].as_f64()?, p[1].as_f64()?)))
+                .collect();
+            let fit =
+                modulus::fit(&pts).map(|f| (f.modulus, f.intercept, f.strain_lo, f.strain_hi));
+            let title = format!(
+                "{}: stage {}",
+                case.run.name,
+                st["name"].as_str().unwrap_or("")
+            );
+            crate::output::plot::stress_strain_png(
+                &case.run.output.join("stress_strain.png"),
+                &title,
+                &pts,
+                fit,
+            )?;
+        }
+    }
+    // the curve was carried for the plot only
+    if let Some(arr) = summary["stages"].as_array_mut() {
+        for st in arr {
+            if let Some(o) = st.as_object_mut() {
+                o.remove("curve");
+            }
+        }
     }
     app::write_summary(case, &summary)?;
     outcome

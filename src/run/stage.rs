@@ -467,6 +467,7 @@ pub fn continue_stage(
         v["final_stress"] = json!(ls.1);
         v["final_lateral_stress"] = json!(ls.2);
         v["final_strain"] = json!(ls.0);
+        v["curve"] = json!(st.curve.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
     }
     Ok(v)
 }
