@@ -73,3 +73,154 @@ fn block_stress_strain_matches_golden_file() {
     .unwrap();
     assert_csv_close(&got, &want, 1e-9, 1e-3);
 }
+
+/// Ctrl-C (simulated after a fixed step by the FDEM_INTERRUPT_AT_STEP test hook) flushes the
+/// outputs and exits 130 with a checkpoint; `--resume` then finishes the run with outputs
+/// byte-identical to an uninterrupted one.
+#[test]
+fn interrupt_and_resume_give_identical_outputs() {
+    let d = Dir::new();
+    block_case(&d);
+    let text = std::fs::read_to_string(d.path().join("block.toml")).unwrap();
+    let text = text.replace(
+        "frame_every = 0\n",
+        "frame_every = 0.0005\ncheckpoint_every = 7000\nbody_history = [\"block\", \"top\"]\n",
+    );
+    d.write("block.toml", &text);
+    let full = d.fdem(&["run", "block.toml", "--quiet", "--output", "full"]);
+    assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    let cut = d.fdem_env(
+        &["run", "block.toml", "--quiet", "--output", "cut"],
+        "FDEM_INTERRUPT_AT_STEP",
+        "30000",
+    );
+    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
+    assert!(d.path().join("cut/checkpoint.json").exists());
+    assert!(
+        d.path().join("cut/stress_strain.csv").exists(),
+        "outputs are flushed on interruption"
+    );
+    let resumed = d.fdem(&[
+        "run",
+        "block.toml",
+        "--quiet",
+        "--output",
+        "cut",
+        "--resume",
+    ]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
+    for f in [
+        "stress_strain.csv",
+        "energy.csv",
+        "bodies.csv",
+        "block-confined.pvd",
+        "frames/block-confined_000003.vtu",
+        "frames/block-confined_000008.vtu",
+    ] {
+        let a = std::fs::read(d.path().join("full").join(f)).unwrap();
+        let b = std::fs::read(d.path().join("cut").join(f)).unwrap();
+        assert!(a == b, "{f} differs after resume");
+    }
+    // resuming another case is refused
+    d.write(
+        "other.toml",
+        &text.replace("platen_velocity = 0.005", "platen_velocity = 0.004"),
+    );
+    let o = d.fdem(&[
+        "run",
+        "other.toml",
+        "--quiet",
+        "--output",
+        "cut",
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// The whole pipeline on a small generated sample: files and columns of the contract, overlap
+/// after settling under 1 % of the solid area, and stress_strain.csv identical for 1 and 2 threads.
+#[test]
+fn small_sample_pipeline_end_to_end() {
+    let d = Dir::new();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/small_compression.toml"
+    ))
+    .unwrap();
+    d.write(
+        "small.toml",
+        &text
+            .replace("output = \"../out/small-compression\"", "output = \"out\"")
+            .replace("until_strain = 0.01", "until_strain = 0.004"),
+    );
+    for (out, t) in [("t1", "1"), ("t2", "2")] {
+        let o = d.fdem(&[
+            "run",
+            "small.toml",
+            "--quiet",
+            "--output",
+            out,
+            "--threads",
+            t,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let a = std::fs::read(d.path().join("t1/stress_strain.csv")).unwrap();
+    assert!(
+        a == std::fs::read(d.path().join("t2/stress_strain.csv")).unwrap(),
+        "stress_strain.csv depends on the thread count"
+    );
+    for f in [
+        "summary.json",
+        "energy.csv",
+        "bodies.csv",
+        "stress_strain.csv",
+        "stress_strain.png",
+        "sample.vtu",
+        "sample_inflated.vtu",
+        "small-compression.pvd",
+        "frames/small-compression_000000.vtu",
+    ] {
+        assert!(d.path().join("t1").join(f).exists(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("t1/summary.json")).unwrap())
+            .unwrap();
+    for k in [
+        "fdem_version",
+        "case",
+        "seed",
+        "threads",
+        "particles",
+        "triangles",
+        "nodes",
+        "joints",
+        "sample",
+        "stages",
+        "constrained_modulus",
+        "k0",
+    ] {
+        assert!(s.get(k).is_some(), "summary.json lacks {k}");
+    }
+    let settle = &s["stages"][0];
+    assert_eq!(settle["ended_by"], "criterion", "{settle}");
+    assert!(
+        settle["overlap_area_fraction"].as_f64().unwrap() < 0.01,
+        "{settle}"
+    );
+    for st in s["stages"].as_array().unwrap() {
+        for k in [
+            "name",
+            "steps",
+            "time_step",
+            "sim_time",
+            "wall_seconds",
+            "element_steps_per_second",
+            "ended_by",
+        ] {
+            assert!(st.get(k).is_some(), "stage lacks {k}: {st}");
+        }
+    }
+    let energy = std::fs::read_to_string(d.path().join("t1/energy.csv")).unwrap();
+    assert!(energy.starts_with("step,time,kinetic,strain,contact,work,dissipated\n"));
+}

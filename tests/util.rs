@@ -30,6 +30,15 @@ impl Dir {
             .output()
             .unwrap()
     }
+    /// Runs `fdem ARGS` with one extra environment variable.
+    pub fn fdem_env(&self, args: &[&str], key: &str, value: &str) -> Output {
+        Command::new(env!("CARGO_BIN_EXE_fdem"))
+            .args(args)
+            .current_dir(self.path())
+            .env(key, value)
+            .output()
+            .unwrap()
+    }
     /// Every file under the folder except the named case files, relative.
     pub fn files(&self) -> Vec<String> {
         let mut out = Vec::new();
