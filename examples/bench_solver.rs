@@ -4,8 +4,10 @@
 //!
 //! `cargo run --release --example bench_solver [-- SETTLE_STEPS TIMED_STEPS]`
 //!
-//! The sample is first packed by the settle stage's growth (untimed), so that the timed steps
-//! see a realistic number of contacts; then the same state is stepped on 1 and on 2 threads.
+//! The sample is first packed as the settle stage packs it (untimed: frictionless growth with the
+//! surface-aware potential and local damping, pausing while overlaps are deep), so that the timed
+//! steps see the contacts of a dense packing; then the same state is stepped on 1 and on 2
+//! threads with friction and Munjiza's potential, as in the compress stage.
 
 use fdem::solver::{Solver, StepSettings};
 use std::path::Path;
@@ -16,7 +18,7 @@ fn main() {
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let settle_steps = args.first().copied().unwrap_or(20_000);
+    let settle_steps = args.first().copied().unwrap_or(10_000);
     let timed_steps = args.get(1).copied().unwrap_or(2_000);
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
@@ -36,13 +38,21 @@ fn main() {
         .num_threads(2)
         .build()
         .unwrap();
+    s.friction = false;
+    s.surface_potential = true;
+    let mut packing_steps = 0u64;
     pool2.install(|| {
-        for _ in 0..settle_steps {
-            let next = (scale * k).min(1.0);
-            if fdem::run::checks::max_depth_ratio(&s) < fdem::run::stage::GROWTH_PAUSE_DEPTH {
+        let mut paused = false;
+        while scale < 1.0 && packing_steps < 4 * settle_steps {
+            if packing_steps % 10 == 0 {
+                paused = fdem::run::checks::max_depth_ratio(&s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
+            }
+            if !paused {
+                let next = (scale * k).min(1.0);
                 s.scale_particles(next / scale);
                 scale = next;
             }
+            packing_steps += 1;
             let set = StepSettings {
                 dt: dt * scale,
                 gravity: [0.0, -9.81],
@@ -54,12 +64,14 @@ fn main() {
         }
     });
     println!(
-        "paper sample: {} triangles ({} on the surface), packed {settle_steps} steps to {:.1} % of full size, {} candidate pairs",
+        "paper sample: {} triangles ({} on the surface), packed in {packing_steps} steps to {:.1} % of full size, {} candidate pairs",
         s.active_tris.len(),
         s.model.surface.len(),
         100.0 * scale,
         s.pairs.len()
     );
+    s.friction = true;
+    s.surface_potential = false;
     for threads in [1usize, 2] {
         let mut t = Solver::clone_state(&s);
         let pool = rayon::ThreadPoolBuilder::new()
