@@ -45,7 +45,8 @@ fn main() {
         let mut paused = false;
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps % 10 == 0 {
-                paused = fdem::run::checks::max_depth_ratio(&s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
+                paused =
+                    fdem::run::checks::max_depth_ratio(&s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

@@ -66,8 +66,11 @@ impl Progress {
         } else if self.last_line.elapsed() > Duration::from_secs(5) {
             self.last_line = Instant::now();
             let rate = step as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+            let size = growth.map_or(String::new(), |g| {
+                format!(", particle size {:.1} %", 100.0 * g)
+            });
             eprintln!(
-                "stage {}: step {step}, t = {time:.4e} s, {rate:.0} steps/s",
+                "stage {}: step {step}, t = {time:.4e} s, {rate:.0} steps/s{size}",
                 self.stage
             );
         }
