@@ -1,12 +1,13 @@
 //! The commands: what `fdem run | generate | check | verify` do, from a parsed command line to
 //! files in the output folder.
 
-use crate::case::{self, Case, StageKind, TimeStep};
+use crate::case::{self, Case, StageKind};
 use crate::cli::{CaseArgs, Cli, Command};
 use crate::error::{CaseError, Failure, RunError};
 use crate::geom::Vec2;
 use crate::output::{atomic, vtu};
 use crate::scene::{self, Scene};
+use crate::solver::timestep;
 use serde_json::{json, Value};
 use std::path::Path;
 use std::time::Instant;
@@ -169,137 +170,69 @@ fn print_scene(case: &Case, scene: &Scene) {
 
 /// Triangle-steps per second assumed by `fdem check` for its run-time estimate (one core; see the
 /// README's benchmark).
-pub const ASSUMED_TRIANGLE_STEPS_PER_SECOND: f64 = 2.0e6;
+pub const ASSUMED_TRIANGLE_STEPS_PER_SECOND: f64 = 1.5e7;
 
 fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
     let case = case::load(path, set)?;
     let t0 = Instant::now();
-    // Draw and mesh the particles (cheap) but do not place them: counts are exact, placement
-    // success is checked by `generate`/`run`.
-    let mut parts = 0usize;
-    let mut tris = 0usize;
-    let mut nodes = 0usize;
-    let mut dt_elem = f64::INFINITY;
-    let mut h_min = f64::INFINITY;
-    let mut lines = Vec::new();
-    let mats = &case.materials;
-    if let Some(s) = &case.sample {
-        let (cls, ps) = scene::draw(&case, s);
-        let meshes = scene::mesh_particles(&case, &ps)?;
-        let m = &mats[s.material];
-        let (lam, mu) = m.lame();
-        let cp = ((lam + 2.0 * mu) / m.density).sqrt();
-        let mut per_class = vec![(0usize, 0usize); cls.len()];
-        for (p, mesh) in ps.iter().zip(&meshes) {
-            for t in &mesh.tris {
-                // shrink then inflate by λ ≈ 1/ω: the run's geometry is the full-size polygon
-                let h = crate::geom::min_altitude(
-                    mesh.nodes[t[0] as usize],
-                    mesh.nodes[t[1] as usize],
-                    mesh.nodes[t[2] as usize],
-                );
-                h_min = h_min.min(h);
-                dt_elem = dt_elem.min(h / cp);
-            }
-            per_class[p.class as usize].0 += 1;
-            per_class[p.class as usize].1 += mesh.tris.len();
-            parts += 1;
-            tris += mesh.tris.len();
-            nodes += mesh.nodes.len();
-        }
-        lines.push(format!(
-            "sample: box {} x {} m, porosity {}, {} size classes",
-            s.width,
-            s.height,
-            s.porosity,
-            cls.len()
-        ));
-        for (c, (n, t)) in cls.iter().zip(&per_class) {
-            lines.push(format!(
-                "  class d = [{:.4}, {:.4}] m, fraction {:.4}: {n} particles, {t} triangles",
-                c.d_min, c.d_max, c.fraction
-            ));
-        }
-    }
-    for b in &case.bodies {
-        let size = b
-            .element_size
-            .unwrap_or(case.mesh.element_size * scene::diameter(&b.polygon));
-        let mesh =
-            crate::mesh::mesh_polygon(&b.polygon, size, case.mesh.min_angle).map_err(|e| {
-                case.source.error(
-                    &format!("body.{}.polygon", b.name),
-                    format!("cannot mesh: {e:?}"),
-                )
-            })?;
-        if b.motion == case::Motion::Free
-            || case.stages.iter().any(|s| {
-                s.motion
-                    .iter()
-                    .any(|(n, m)| n == &b.name && *m == case::Motion::Free)
-            })
-        {
-            let m = &mats[b.material];
-            let (lam, mu) = m.lame();
-            let cp = ((lam + 2.0 * mu) / m.density).sqrt();
-            for t in &mesh.tris {
-                let h = crate::geom::min_altitude(
-                    mesh.nodes[t[0] as usize],
-                    mesh.nodes[t[1] as usize],
-                    mesh.nodes[t[2] as usize],
-                );
-                h_min = h_min.min(h);
-                dt_elem = dt_elem.min(h / cp);
-            }
-        }
-        tris += mesh.tris.len();
-        nodes += mesh.nodes.len();
-        lines.push(format!("body {}: {} triangles", b.name, mesh.tris.len()));
-    }
-    let rho_min = mats.iter().map(|m| m.density).fold(f64::INFINITY, f64::min);
-    let dt_contact = if h_min.is_finite() {
-        h_min * (rho_min / case.contact.normal_penalty).sqrt()
-    } else {
-        f64::INFINITY
-    };
-    let dt_crit = dt_elem.min(dt_contact);
-    let dt = match case.solver.time_step {
-        TimeStep::Auto => case.solver.safety * dt_crit,
-        TimeStep::Fixed(d) => d,
-    };
+    // Build the scene as a run would (cheap: placement and meshing take milliseconds), so that the
+    // counts, the placement's success and the time steps are exactly those of the run.
+    let scene = pool(case.run.threads).install(|| scene::build(&case))?;
     println!(
         "case {} ({}), seed {}",
         case.run.name,
         case.source.file.display(),
         case.run.seed
     );
-    for l in &lines {
-        println!("{l}");
+    if let Some(s) = &scene.sample {
+        let sp = case.sample.as_ref().expect("a sample");
+        println!(
+            "sample: box {} x {} m, porosity {}, {} size classes, n0 = {:.4}, lambda = {:.4}",
+            sp.width,
+            sp.height,
+            sp.porosity,
+            s.classes.len(),
+            s.n0,
+            s.lambda
+        );
+        for c in &s.classes {
+            let tris: usize = scene
+                .bodies
+                .iter()
+                .filter(|b| matches!(b.kind, scene::BodyKind::Particle { class } if s.classes[class as usize].d == c.d))
+                .map(|b| b.mesh.tris.len())
+                .sum();
+            println!(
+                "  class d = [{:.4}, {:.4}] m, fraction {:.4}: {} particles, {tris} triangles",
+                c.d[0], c.d[1], c.fraction_target, c.count
+            );
+        }
     }
-    println!("particles: {parts}\ntriangles: {tris}\nnodes: {nodes}");
+    for b in scene
+        .bodies
+        .iter()
+        .filter(|b| !matches!(b.kind, scene::BodyKind::Particle { .. }))
+    {
+        println!("body {}: {} triangles", b.name, b.mesh.tris.len());
+    }
     println!(
-        "critical time step: element {:.3e} s, contact {:.3e} s; time step {:.3e} s ({})",
-        dt_elem,
-        dt_contact,
-        dt,
-        match case.solver.time_step {
-            TimeStep::Auto => format!("auto, safety {}", case.solver.safety),
-            TimeStep::Fixed(_) => "fixed".into(),
-        }
+        "particles: {}\ntriangles: {}\nnodes: {}",
+        scene.sample.as_ref().map_or(0, |s| s.particles),
+        scene.triangles(),
+        scene.nodes()
     );
-    if let TimeStep::Fixed(d) = case.solver.time_step {
-        if d > dt_crit {
-            return Err(case
-                .source
-                .error(
-                    "solver.time_step",
-                    format!("{d:e} s exceeds the critical time step estimate {dt_crit:.3e} s"),
-                )
-                .into());
-        }
-    }
+    let mut solver = crate::run::solver_for(&case, &scene);
     let height = case.sample.as_ref().map_or(0.0, |s| s.height);
+    let first = timestep::critical(&solver);
+    println!(
+        "critical time step: element {:.3e} s, contact {:.3e} s (all bodies free; each stage below uses its own motions)",
+        first.element, first.contact
+    );
     for st in &case.stages {
+        solver.set_motion(crate::run::stage::stage_motion(&solver, st));
+        solver.set_mass_scale(st.mass_scaling);
+        let dt = crate::run::stage::time_step(&case, &solver, st)?;
+        let tris = solver.active_tris.len();
         let steps = match st.kind {
             StageKind::Compress {
                 platen_velocity,
@@ -311,9 +244,10 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         let secs = steps as f64 * tris as f64 / ASSUMED_TRIANGLE_STEPS_PER_SECOND;
         let bound = matches!(st.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
         println!(
-            "stage {} ({}): {} {} steps, {:.3e} s simulated, about {} on one core",
+            "stage {} ({}): time step {dt:.3e} s{}, {} {} steps, {:.3e} s simulated, about {} on one core",
             st.name,
             st.kind.word(),
+            if st.mass_scaling > 1.0 { format!(" (mass scaling {})", st.mass_scaling) } else { String::new() },
             if bound { "at most" } else { "about" },
             steps,
             steps as f64 * dt,
