@@ -69,8 +69,10 @@ pub fn total_energy(s: &Solver) -> f64 {
     energy::kinetic(s) + energy::strain(s) + energy::contact(s)
 }
 
-/// Deepest overlap (effective depth 2·area/perimeter of each touching triangle pair's
-/// intersection, [`geom::overlap_depth`]) relative to the diameter of the smaller non-wall body.
+/// Deepest overlap relative to the diameter of the smaller non-wall body. The depth of a pair is
+/// the larger of the effective depth 2·area/perimeter of the triangles' intersection
+/// ([`geom::overlap_depth`]: the depth of a sliver, the size of a corner-in-corner region) and the
+/// deepest vertex of one triangle inside the other (a sharp corner poking in).
 pub fn max_relative_overlap(s: &Solver) -> f64 {
     let m = &s.model;
     let mut worst: f64 = 0.0;
@@ -88,8 +90,11 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
             .map(|&b| s.body_diameter[b])
             .fold(f64::INFINITY, f64::min);
         if d.is_finite() {
-            worst =
-                worst.max(geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)) / d);
+            worst = worst.max(
+                geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
+                    .max(r.out.depth)
+                    / d,
+            );
         }
     }
     worst
@@ -108,7 +113,7 @@ pub fn max_depth_ratio(s: &Solver) -> f64 {
     for (p, r) in s.pairs.iter().zip(&s.pair_out) {
         if r.out.touching {
             let (xa, xb) = (m.tri_x(p.a as usize), m.tri_x(p.b as usize));
-            worst = worst.max(geom::overlap_depth(&xa, &xb) / h(p.a).min(h(p.b)));
+            worst = worst.max(geom::overlap_depth(&xa, &xb).max(r.out.depth) / h(p.a).min(h(p.b)));
         }
     }
     worst
@@ -125,6 +130,7 @@ pub fn deepest_pair(s: &Solver) -> Option<(u32, u32)> {
     for (p, r) in s.pairs.iter().zip(&s.pair_out) {
         if r.out.touching {
             let d = geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
+                .max(r.out.depth)
                 / h(p.a).min(h(p.b));
             if d > worst.0 {
                 worst = (d, Some((p.a, p.b)));
@@ -132,6 +138,26 @@ pub fn deepest_pair(s: &Solver) -> Option<(u32, u32)> {
         }
     }
     worst.1
+}
+
+/// Porosity measured from the current geometry: 1 − (solid area of the free bodies − overlap
+/// area) / `box_area`.
+pub fn porosity(s: &Solver, box_area: f64) -> f64 {
+    let m = &s.model;
+    let solid: f64 = s
+        .active_tris
+        .iter()
+        .map(|&t| {
+            let x = m.tri_x(t as usize);
+            geom::tri_area(x[0], x[1], x[2])
+        })
+        .sum();
+    let overlap: f64 = s
+        .pairs
+        .iter()
+        .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
+        .sum();
+    1.0 - (solid - overlap) / box_area
 }
 
 /// Σ overlap area of every candidate pair / solid area of the free bodies.

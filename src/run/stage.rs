@@ -449,7 +449,13 @@ pub fn continue_stage(
         return Err(checks::located(
             s,
             stage,
-            format!("the particles reached only {:.1} % of their inflated size in max_steps = {} steps (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps", 100.0 * scale, stage.max_steps),
+            format!(
+                "the particles reached only {:.1} % of their inflated size in max_steps = {} steps, a porosity of {:.3} instead of {:.3} (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps, or ask for a larger porosity if the packing has jammed",
+                100.0 * scale,
+                stage.max_steps,
+                case.sample.as_ref().map_or(f64::NAN, |sp| 1.0 - (1.0 - sp.porosity) * scale * scale),
+                case.sample.as_ref().map_or(f64::NAN, |sp| sp.porosity)
+            ),
             "whole sample".into(),
         )
         .into());
@@ -457,6 +463,9 @@ pub fn continue_stage(
     if let StageKind::Settle { .. } = stage.kind {
         v["max_relative_overlap"] = json!(checks::max_relative_overlap(s));
         v["overlap_area_fraction"] = json!(checks::overlap_area_fraction(s));
+        if let Some(sp) = &case.sample {
+            v["porosity_settled"] = json!(checks::porosity(s, sp.width * sp.height));
+        }
     }
     if st.platen.is_some() {
         let fit = super::modulus::fit(&st.curve);
