@@ -239,11 +239,17 @@ pub fn build(case: &Case) -> Result<Scene, CaseError> {
             particles: parts.len(),
         });
         if s.walls {
+            // wall triangles about twice the finest particle elements (and no larger than the wall
+            // is thick), so that a wall is as stiff in contact as the particles pressed on it
+            let d_min = parts
+                .iter()
+                .map(|p| 2.0 * p.a)
+                .fold(f64::INFINITY, f64::min);
+            let wall_edge = s.wall_thickness.min(2.0 * case.mesh.element_size * d_min);
             for (name, poly) in WALLS.iter().zip(wall_polygons(s)) {
-                let mesh =
-                    mesh_polygon(&poly, s.wall_thickness, case.mesh.min_angle).map_err(|e| {
-                        mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e)
-                    })?;
+                let mesh = mesh_polygon(&poly, wall_edge, case.mesh.min_angle).map_err(|e| {
+                    mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e)
+                })?;
                 scene.bodies.push(SceneBody {
                     name: name.to_string(),
                     id: wall_id(name).unwrap(),
