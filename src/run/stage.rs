@@ -27,7 +27,7 @@ use std::time::Instant;
 
 /// Settle: growth also pauses while an overlap is deeper than this share of the smaller
 /// triangle's altitude (the contact force must stay on the rising side of the potential).
-pub const GROWTH_PAUSE_DEPTH: f64 = 0.2;
+pub const GROWTH_PAUSE_DEPTH: f64 = 0.1;
 /// Steps between two looks at the overlap during growth.
 const GROWTH_CHECK_EVERY: u64 = 10;
 
