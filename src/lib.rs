@@ -19,6 +19,7 @@ pub mod cli;
 pub mod contact;
 pub mod error;
 pub mod fem;
+pub mod fracture;
 pub mod geom;
 pub mod mesh;
 pub mod model;

@@ -1,0 +1,13 @@
+//! Fracture: the 4-node joint (cohesive) element of the combined single and smeared crack model
+//! (theory.md §4). Pure, allocation-free kernels; the caller owns the joint list and its states.
+//!
+//! * [`joint::joint_forces`] — tractions, damage update, failure and nodal forces of one joint;
+//! * [`joint::joint_critical_dt`] — the joint's contribution to the explicit time-step limit;
+//! * [`joint::softening_z`], [`joint::softening_integral`] — the softening curve z(D) and ∫₀ᴰ z.
+
+pub mod joint;
+
+pub use joint::{
+    joint_critical_dt, joint_forces, softening_integral, softening_z, FailureMode, JointLaw,
+    JointOutcome, JointState, Z_INTEGRAL,
+};
