@@ -7,6 +7,7 @@
 
 mod contact;
 mod elastic;
+mod joint;
 mod waves;
 
 use crate::case::{self, Case};
@@ -88,6 +89,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(contact::incline(quick));
     rows.extend(contact::collision(quick));
     rows.extend(contact::penetration());
+    rows.extend(joint::single_joint());
     rows
 }
 
