@@ -2,7 +2,7 @@
 //! wall seconds, all phases included) on the paper's generated sample, for 1 and 2 threads, with
 //! the split by phase.
 //!
-//! `cargo run --release --example bench_solver [-- SETTLE_STEPS TIMED_STEPS]`
+//! `cargo run --release --example bench_solver [-- SETTLE_STEPS TIMED_STEPS [POROSITY]]`
 //!
 //! The sample is first packed as the settle stage packs it (untimed: frictionless growth with the
 //! surface-aware potential and local damping, pausing while overlaps are deep), so that the timed
@@ -65,7 +65,8 @@ fn main() {
         }
     });
     println!(
-        "paper sample: {} triangles ({} on the surface), packed in {packing_steps} steps to {:.1} % of full size, {} candidate pairs",
+        "paper sample (porosity {}): {} triangles ({} on the surface), packed in {packing_steps} steps to {:.1} % of full size, {} candidate pairs",
+        case.sample.as_ref().map_or(0.0, |p| p.porosity),
         s.active_tris.len(),
         s.model.surface.len(),
         100.0 * scale,
