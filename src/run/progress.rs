@@ -54,7 +54,7 @@ impl Progress {
 
     /// Called every step; cheap unless something is shown.
     pub fn update(&mut self, step: u64, time: f64, growth: Option<f64>) {
-        if self.quiet || step % 256 != 0 {
+        if self.quiet || !step.is_multiple_of(256) {
             return;
         }
         if let Some(b) = &self.bar {

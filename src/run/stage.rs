@@ -293,9 +293,9 @@ pub fn continue_stage(
     let mut ended_by = "max_steps";
     ctx.progress.start_stage(&stage.name, stage.max_steps);
     loop {
-        if st.growth.is_some() && st.steps % GROWTH_CHECK_EVERY == 0 {
+        if st.growth.is_some() && st.steps.is_multiple_of(GROWTH_CHECK_EVERY) {
             st.paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
-            if std::env::var_os("FDEM_DEBUG").is_some() && st.steps % 5000 == 0 {
+            if std::env::var_os("FDEM_DEBUG").is_some() && st.steps.is_multiple_of(5000) {
                 let w = checks::deepest_pair(s);
                 eprintln!(
                     "debug: step {} scale {:?} ratio {:.3} pair {:?}",
@@ -319,7 +319,7 @@ pub fn continue_stage(
             }
         }
         st.step_dt = set.dt;
-        set.measure = track && ctx.global_step % case.output.energy_every == 0;
+        set.measure = track && ctx.global_step.is_multiple_of(case.output.energy_every);
         s.step(&set);
         st.steps += 1;
         ctx.global_step += 1;
@@ -338,10 +338,10 @@ pub fn continue_stage(
             )
             .into());
         }
-        if stage.velocity_reset_every > 0 && st.steps % stage.velocity_reset_every == 0 {
+        if stage.velocity_reset_every > 0 && st.steps.is_multiple_of(stage.velocity_reset_every) {
             s.reset_velocities();
         }
-        if st.steps % case.solver.check_every == 0 {
+        if st.steps.is_multiple_of(case.solver.check_every) {
             checks::check(
                 s,
                 stage,
@@ -354,7 +354,7 @@ pub fn continue_stage(
         if let Some((t, row)) = s.last_energy.take() {
             ctx.records.energy_row(ctx.global_step - 1, t, &row);
         }
-        if !ctx.history.is_empty() && st.steps % stage.record_every == 0 {
+        if !ctx.history.is_empty() && st.steps.is_multiple_of(stage.record_every) {
             let hist = ctx.history.clone();
             ctx.records.body_rows(s, ctx.global_step, &hist);
         }
@@ -367,7 +367,7 @@ pub fn continue_stage(
         let done = match &stage.kind {
             StageKind::Settle { until_max_overlap } => {
                 st.growth.is_none()
-                    && st.steps % 100 == 0
+                    && st.steps.is_multiple_of(100)
                     && checks::max_relative_overlap(s) < *until_max_overlap
             }
             StageKind::Relax {
@@ -375,13 +375,13 @@ pub fn continue_stage(
             } => {
                 let ke = crate::solver::energy::kinetic(s);
                 st.peak_ke = st.peak_ke.max(ke);
-                st.steps % 100 == 0
+                st.steps.is_multiple_of(100)
                     && st.steps >= 1000
                     && st.peak_ke > 0.0
                     && ke < until_kinetic_ratio * st.peak_ke
             }
             StageKind::Compress { until_strain, .. } => {
-                if st.steps % stage.record_every == 0 {
+                if st.steps.is_multiple_of(stage.record_every) {
                     st.last_stress = record_stress(s, &mut st, ctx);
                 }
                 s.platen_travel / st.platen.unwrap().h0 >= *until_strain
@@ -403,7 +403,7 @@ pub fn continue_stage(
         let every = case.output.checkpoint_every;
         let interrupted =
             ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
-        if every > 0 && (ctx.global_step % every == 0 || interrupted) {
+        if every > 0 && (ctx.global_step.is_multiple_of(every) || interrupted) {
             st.wall_before += wall0.elapsed().as_secs_f64();
             saver.save(s, &st, ctx)?;
             st.wall_before -= wall0.elapsed().as_secs_f64();
@@ -414,7 +414,7 @@ pub fn continue_stage(
         ctx.progress
             .update(st.steps, s.time, st.growth.map(|g| g.0));
     }
-    if st.platen.is_some() && st.steps % stage.record_every != 0 {
+    if st.platen.is_some() && !st.steps.is_multiple_of(stage.record_every) {
         st.last_stress = record_stress(s, &mut st, ctx);
     }
     ctx.progress.finish();
