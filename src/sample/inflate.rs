@@ -35,9 +35,8 @@ mod tests {
     use super::*;
     use crate::geom::signed_area;
     use crate::rng::SeedTree;
-    use crate::sample::grading::SizeClass;
     use crate::sample::placement::place;
-    use crate::sample::polygon_gen::{draw_particles, ShapeParams};
+    use crate::sample::polygon_gen::draw_particles;
 
     #[test]
     fn formulas() {
@@ -54,21 +53,7 @@ mod tests {
     #[test]
     fn inflated_sample_has_target_porosity() {
         let (w, h, n, omega) = (0.30, 0.60, 0.15, 0.2);
-        let c = |d_min, d_max, fraction| SizeClass {
-            d_min,
-            d_max,
-            fraction,
-        };
-        let classes = [
-            c(0.04, 0.06, 0.35),
-            c(0.02, 0.04, 0.35),
-            c(0.005, 0.02, 0.30),
-        ];
-        let shape = ShapeParams {
-            sides: (5, 10),
-            min_ellipticity: 0.5,
-            angle_jitter: 0.5,
-        };
+        let (classes, shape) = crate::sample::paper_like();
         let tree = SeedTree::new(42);
         let ps = draw_particles(&classes, (1.0 - n) * w * h, &shape, &tree);
         let radii: Vec<f64> = ps.iter().map(|p| omega * p.a).collect();

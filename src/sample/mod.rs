@@ -17,11 +17,33 @@ pub mod inflate;
 pub mod placement;
 pub mod polygon_gen;
 
+/// The paper-like grading used by the tests: three classes 40–60, 20–40, 5–20 mm (35/35/30 %),
+/// 5–10 sides, e = 0.5, δ = 0.5.
+#[cfg(test)]
+pub(crate) fn paper_like() -> ([grading::SizeClass; 3], polygon_gen::ShapeParams) {
+    let c = |d_min, d_max, fraction| grading::SizeClass {
+        d_min,
+        d_max,
+        fraction,
+    };
+    (
+        [
+            c(0.04, 0.06, 0.35),
+            c(0.02, 0.04, 0.35),
+            c(0.005, 0.02, 0.30),
+        ],
+        polygon_gen::ShapeParams {
+            sides: (5, 10),
+            min_ellipticity: 0.5,
+            angle_jitter: 0.5,
+        },
+    )
+}
+
 #[cfg(test)]
 mod tests {
-    use super::grading::SizeClass;
     use super::placement::{check_disjoint, place};
-    use super::polygon_gen::{draw_particles, ShapeParams};
+    use super::polygon_gen::draw_particles;
     use crate::rng::SeedTree;
     use std::time::Instant;
 
@@ -30,21 +52,7 @@ mod tests {
     #[test]
     #[ignore]
     fn timing() {
-        let c = |d_min, d_max, fraction| SizeClass {
-            d_min,
-            d_max,
-            fraction,
-        };
-        let classes = [
-            c(0.04, 0.06, 0.35),
-            c(0.02, 0.04, 0.35),
-            c(0.005, 0.02, 0.30),
-        ];
-        let shape = ShapeParams {
-            sides: (5, 10),
-            min_ellipticity: 0.5,
-            angle_jitter: 0.5,
-        };
+        let (classes, shape) = crate::sample::paper_like();
         for &(w, h) in &[(0.30, 0.60), (1.6, 3.2)] {
             let tree = SeedTree::new(2015);
             let t0 = Instant::now();

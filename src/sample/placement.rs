@@ -234,27 +234,12 @@ pub fn check_disjoint(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sample::grading::SizeClass;
-    use crate::sample::polygon_gen::{draw_particles, ShapeParams};
+    use crate::sample::polygon_gen::draw_particles;
     use proptest::prelude::*;
 
     /// Radii a·ω of the paper-like sample (0.30 m × 0.60 m, n = 0.15), shrunk by ω = 0.2.
     fn paper_radii(seed: u64) -> Vec<f64> {
-        let c = |d_min, d_max, fraction| SizeClass {
-            d_min,
-            d_max,
-            fraction,
-        };
-        let classes = [
-            c(0.04, 0.06, 0.35),
-            c(0.02, 0.04, 0.35),
-            c(0.005, 0.02, 0.30),
-        ];
-        let shape = ShapeParams {
-            sides: (5, 10),
-            min_ellipticity: 0.5,
-            angle_jitter: 0.5,
-        };
+        let (classes, shape) = crate::sample::paper_like();
         let ps = draw_particles(&classes, 0.85 * 0.30 * 0.60, &shape, &SeedTree::new(seed));
         ps.iter().map(|p| 0.2 * p.a).collect()
     }
