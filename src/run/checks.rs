@@ -100,27 +100,11 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
     worst
 }
 
-/// Deepest overlap (effective depth, as above) relative to the smaller altitude of the two triangles. The
-/// potential of a surface triangle peaks at a third of its altitude and falls to zero at its
-/// inner edges, so overlaps must stay well below that for the force to keep growing with depth.
-pub fn max_depth_ratio(s: &Solver) -> f64 {
-    let m = &s.model;
-    let h = |t: u32| {
-        let x = m.tri_x(t as usize);
-        geom::min_altitude(x[0], x[1], x[2])
-    };
-    let mut worst: f64 = 0.0;
-    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
-        if r.out.touching {
-            let (xa, xb) = (m.tri_x(p.a as usize), m.tri_x(p.b as usize));
-            worst = worst.max(geom::overlap_depth(&xa, &xb).max(r.out.depth) / h(p.a).min(h(p.b)));
-        }
-    }
-    worst
-}
-
-/// The touching pair with the largest depth ratio (see [`max_depth_ratio`]).
-pub fn deepest_pair(s: &Solver) -> Option<(u32, u32)> {
+/// Deepest overlap (effective depth, as above) relative to the smaller altitude of the two
+/// triangles, and its pair. Overlaps must stay well below an element's size: only surface
+/// triangles are searched, so a contactor that reaches a particle's inner triangles loses its
+/// push-back.
+pub fn deepest_pair(s: &Solver) -> (f64, Option<(u32, u32)>) {
     let m = &s.model;
     let h = |t: u32| {
         let x = m.tri_x(t as usize);
@@ -137,45 +121,43 @@ pub fn deepest_pair(s: &Solver) -> Option<(u32, u32)> {
             }
         }
     }
-    worst.1
+    worst
+}
+
+/// The ratio of [`deepest_pair`].
+pub fn max_depth_ratio(s: &Solver) -> f64 {
+    deepest_pair(s).0
+}
+
+/// (current area of the free bodies, Σ overlap area of the candidate pairs).
+fn solid_and_overlap(s: &Solver) -> (f64, f64) {
+    let m = &s.model;
+    let solid: f64 = s
+        .active_tris
+        .iter()
+        .map(|&t| {
+            let x = m.tri_x(t as usize);
+            geom::tri_area(x[0], x[1], x[2])
+        })
+        .sum();
+    let overlap: f64 = s
+        .pairs
+        .iter()
+        .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
+        .sum();
+    (solid, overlap)
 }
 
 /// Porosity measured from the current geometry: 1 − (solid area of the free bodies − overlap
 /// area) / `box_area`.
 pub fn porosity(s: &Solver, box_area: f64) -> f64 {
-    let m = &s.model;
-    let solid: f64 = s
-        .active_tris
-        .iter()
-        .map(|&t| {
-            let x = m.tri_x(t as usize);
-            geom::tri_area(x[0], x[1], x[2])
-        })
-        .sum();
-    let overlap: f64 = s
-        .pairs
-        .iter()
-        .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
-        .sum();
+    let (solid, overlap) = solid_and_overlap(s);
     1.0 - (solid - overlap) / box_area
 }
 
 /// Σ overlap area of every candidate pair / solid area of the free bodies.
 pub fn overlap_area_fraction(s: &Solver) -> f64 {
-    let m = &s.model;
-    let overlap: f64 = s
-        .pairs
-        .iter()
-        .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
-        .sum();
-    let solid: f64 = s
-        .active_tris
-        .iter()
-        .map(|&t| {
-            let x = m.tri_x(t as usize);
-            geom::tri_area(x[0], x[1], x[2])
-        })
-        .sum();
+    let (solid, overlap) = solid_and_overlap(s);
     if solid > 0.0 {
         overlap / solid
     } else {

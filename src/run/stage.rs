@@ -296,12 +296,11 @@ pub fn continue_stage(
         if st.growth.is_some() && st.steps.is_multiple_of(GROWTH_CHECK_EVERY) {
             st.paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
             if std::env::var_os("FDEM_DEBUG").is_some() && st.steps.is_multiple_of(5000) {
-                let w = checks::deepest_pair(s);
+                let (ratio, w) = checks::deepest_pair(s);
                 eprintln!(
-                    "debug: step {} scale {:?} ratio {:.3} pair {:?}",
+                    "debug: step {} scale {:?} ratio {ratio:.3} pair {:?}",
                     st.steps,
                     st.growth.map(|g| g.0),
-                    checks::max_depth_ratio(s),
                     w.map(|(a, b)| (checks::where_tri(s, a), checks::where_tri(s, b)))
                 );
             }
