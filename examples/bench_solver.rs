@@ -14,15 +14,19 @@ use std::path::Path;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<u64> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
-        .collect();
-    let settle_steps = args.first().copied().unwrap_or(10_000);
-    let timed_steps = args.get(1).copied().unwrap_or(2_000);
+    let raw: Vec<String> = std::env::args().skip(1).collect();
+    let settle_steps = raw
+        .first()
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(10_000u64);
+    let timed_steps = raw.get(1).and_then(|a| a.parse().ok()).unwrap_or(2_000u64);
+    let sets: Vec<String> = raw
+        .get(2)
+        .map(|n| vec![format!("sample.porosity={n}")])
+        .unwrap_or_default();
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
-    let case = fdem::case::load(&path, &[]).expect("case");
+    let case = fdem::case::load(&path, &sets).expect("case");
     let scene = fdem::scene::build(&case).expect("scene");
     let mut s = fdem::run::solver_for(&case, &scene);
     let settle = &case.stages[0];
