@@ -9,9 +9,9 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
-const ELEM_CHUNK: usize = 2048;
-const PAIR_CHUNK: usize = 1024;
-const NODE_CHUNK: usize = 4096;
+const ELEM_CHUNK: usize = 512;
+const PAIR_CHUNK: usize = 256;
+const NODE_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
 #[derive(Debug, Clone, Copy, Default)]
