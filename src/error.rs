@@ -117,8 +117,3 @@ impl Failure {
         }
     }
 }
-
-/// Owned path buffer helper used by error constructors.
-pub fn path_of(p: &std::path::Path) -> Option<PathBuf> {
-    Some(p.to_path_buf())
-}

@@ -78,7 +78,7 @@
 
 use super::friction::friction_ordering;
 use super::potential::{
-    bbox_apart, clip_integrate_lines, edge_lengths, outside_an_edge, EdgeHit, PairGeom, Poly, Tri,
+    clip_integrate_lines, edge_lengths, prefilter, EdgeHit, PairGeom, Poly, Tri,
 };
 use super::{ContactLaw, PairOutcome};
 use crate::geom::{cross, sub, Vec2};
@@ -122,23 +122,7 @@ fn edge_mask(sm: u8) -> u8 {
 /// (`sa`, `sb`: piece sets of `a`, `b`).
 #[inline(always)]
 pub(crate) fn geom_masked(xa: &[Vec2; 3], sa: u8, xb: &[Vec2; 3], sb: u8) -> Option<PairGeom> {
-    if bbox_apart(xa, xb) {
-        return None;
-    }
-    let ta = Tri::new(xa);
-    let tb = Tri::new(xb);
-    let ok = |t: &Tri| t.a2 > 0.0 && t.inv_a2 < f64::INFINITY;
-    if !(ok(&ta) && ok(&tb)) {
-        return None;
-    }
-    let lab = [tb.bary(xa[0]), tb.bary(xa[1]), tb.bary(xa[2])];
-    if outside_an_edge(&lab) {
-        return None;
-    }
-    let lba = [ta.bary(xb[0]), ta.bary(xb[1]), ta.bary(xb[2])];
-    if outside_an_edge(&lba) {
-        return None;
-    }
+    let (ta, tb, lab, lba) = prefilter(xa, xb)?;
     let hits = |l: &[[f64; 3]; 3], sm: u8| {
         [
             clip_integrate_masked(&l[0], &l[1], sm),

@@ -243,23 +243,7 @@ impl PairGeom {
     /// not finite (such a pair gets no contact force).
     #[inline(always)]
     pub fn new(xa: &[Vec2; 3], xb: &[Vec2; 3]) -> Option<PairGeom> {
-        if bbox_apart(xa, xb) {
-            return None;
-        }
-        let ta = Tri::new(xa);
-        let tb = Tri::new(xb);
-        let ok = |t: &Tri| t.a2 > 0.0 && t.inv_a2 < f64::INFINITY;
-        if !(ok(&ta) && ok(&tb)) {
-            return None;
-        }
-        let lab = [tb.bary(xa[0]), tb.bary(xa[1]), tb.bary(xa[2])];
-        if outside_an_edge(&lab) {
-            return None;
-        }
-        let lba = [ta.bary(xb[0]), ta.bary(xb[1]), ta.bary(xb[2])];
-        if outside_an_edge(&lba) {
-            return None;
-        }
+        let (ta, tb, lab, lba) = prefilter(xa, xb)?;
         let hits = |l: &[[f64; 3]; 3]| {
             [
                 clip_integrate(&l[0], &l[1]),
@@ -276,6 +260,35 @@ impl PairGeom {
             hb: hits(&lba),
         })
     }
+}
+
+/// The quick rejects shared by both potentials: boxes apart, a degenerate / inverted / non-finite
+/// triangle, or all of one triangle outside an edge line of the other. Otherwise the two triangles
+/// and each one's node barycentrics with respect to the other.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(crate) fn prefilter(
+    xa: &[Vec2; 3],
+    xb: &[Vec2; 3],
+) -> Option<(Tri, Tri, [[f64; 3]; 3], [[f64; 3]; 3])> {
+    if bbox_apart(xa, xb) {
+        return None;
+    }
+    let ta = Tri::new(xa);
+    let tb = Tri::new(xb);
+    let ok = |t: &Tri| t.a2 > 0.0 && t.inv_a2 < f64::INFINITY;
+    if !(ok(&ta) && ok(&tb)) {
+        return None;
+    }
+    let lab = [tb.bary(xa[0]), tb.bary(xa[1]), tb.bary(xa[2])];
+    if outside_an_edge(&lab) {
+        return None;
+    }
+    let lba = [ta.bary(xb[0]), ta.bary(xb[1]), ta.bary(xb[2])];
+    if outside_an_edge(&lba) {
+        return None;
+    }
+    Some((ta, tb, lab, lba))
 }
 
 /// Normal forces of one ordering (contactor `c` with target barycentrics `lam` of its nodes,

@@ -110,7 +110,6 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         domain: checks::Domain::of(&solver),
         next_frame: (case.output.frame_every > 0.0).then_some(0.0),
         global_step: 0,
-        quiet,
         progress: progress::Progress::new(quiet),
         // test hook: behave as if Ctrl-C came after this many steps (for interrupt/resume tests)
         interrupt_at: std::env::var("FDEM_INTERRUPT_AT_STEP")

@@ -41,7 +41,6 @@ pub struct Context<'a> {
     /// Simulated time of the next frame (None = frames only at stage ends).
     pub next_frame: Option<f64>,
     pub global_step: u64,
-    pub quiet: bool,
     pub progress: super::progress::Progress,
     /// Act as if interrupted once this global step is reached (tests).
     pub interrupt_at: Option<u64>,
