@@ -28,6 +28,9 @@ use std::time::Instant;
 /// Settle: growth also pauses while an overlap is deeper than this share of the smaller
 /// triangle's altitude (the contact force must stay on the rising side of the potential).
 pub const GROWTH_PAUSE_DEPTH: f64 = 0.1;
+/// Settle: local damping once the particles have their full size (the light damping of the
+/// growth lets them rearrange; what is left is to push the last overlaps apart and come to rest).
+pub const POST_GROWTH_DAMPING: f64 = 0.7;
 /// Steps between two looks at the overlap during growth.
 const GROWTH_CHECK_EVERY: u64 = 10;
 
@@ -286,6 +289,10 @@ pub fn continue_stage(
         measure: false,
         local_damping: stage.local_damping,
     };
+    let grows = stage.inflation_steps.is_some_and(|n| n > 0) && s.inflation.is_some();
+    if matches!(stage.kind, StageKind::Settle { .. }) && grows && st.growth.is_none() {
+        set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING); // resumed after growth
+    }
     // packing (settle) uses the surface-aware potential: its deep overlaps find no valleys
     s.surface_potential = matches!(stage.kind, StageKind::Settle { .. });
     s.friction = stage.friction;
@@ -310,8 +317,11 @@ pub fn continue_stage(
             set.dt = st.dt * next; // the critical step scales with the element size
             st.growth = if next >= 1.0 { None } else { Some((next, k)) };
             if st.growth.is_none() {
-                // full size: displacements count from here
+                // full size: displacements count from here; the packing comes to rest under
+                // the relax stage's heavier damping while the last overlaps are pushed apart
                 s.model.x_ref = s.model.x.clone();
+                s.reset_velocities();
+                set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING);
                 set.dt = st.dt;
                 st.e_ref = checks::total_energy(s);
             }
@@ -411,6 +421,9 @@ pub fn continue_stage(
         }
         ctx.progress
             .update(st.steps, s.time, st.growth.map(|g| g.0));
+    }
+    if matches!(stage.kind, StageKind::Settle { .. }) {
+        s.reset_velocities(); // the next stage starts from rest, as after the paper's resets
     }
     if st.platen.is_some() && !st.steps.is_multiple_of(stage.record_every) {
         st.last_stress = record_stress(s, &mut st, ctx);
