@@ -74,6 +74,33 @@ fn block_stress_strain_matches_golden_file() {
     assert_csv_close(&got, &want, 1e-9, 1e-3);
 }
 
+/// Regression on a granular sample: the tiny case (52 particles, 448 triangles) settled,
+/// relaxed and compressed, against its committed golden curve, at the same tolerance as the block
+/// (1e-9 relative + 1e-3 Pa). Contact between grains amplifies any change of the arithmetic, so a
+/// change of the floating-point order also shows here: re-mint deliberately, saying why.
+#[test]
+fn tiny_granular_stress_strain_matches_golden_file() {
+    let d = Dir::new();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/tiny_granular.toml"
+    ))
+    .unwrap();
+    d.write(
+        "tiny.toml",
+        &text.replace("output = \"../out/tiny-granular\"", "output = \"out\""),
+    );
+    let o = d.fdem(&["run", "tiny.toml", "--quiet", "--threads", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let got = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
+    let want = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/tiny_granular_stress_strain.csv"
+    ))
+    .unwrap();
+    assert_csv_close(&got, &want, 1e-9, 1e-3);
+}
+
 /// Ctrl-C (simulated after a fixed step by the FDEM_INTERRUPT_AT_STEP test hook) flushes the
 /// outputs and exits 130 with a checkpoint; `--resume` then finishes the run with outputs
 /// byte-identical to an uninterrupted one.
