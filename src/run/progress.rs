@@ -13,6 +13,8 @@ pub struct Progress {
     max: u64,
     started: Instant,
     last_line: Instant,
+    /// The stage's step at the first update (non-zero after a resume): rates count from it.
+    first_step: Option<u64>,
 }
 
 impl Progress {
@@ -25,6 +27,7 @@ impl Progress {
             max: 0,
             started: Instant::now(),
             last_line: Instant::now(),
+            first_step: None,
         }
     }
 
@@ -33,6 +36,7 @@ impl Progress {
         self.max = max_steps;
         self.started = Instant::now();
         self.last_line = Instant::now();
+        self.first_step = None;
         if self.quiet {
             return;
         }
@@ -57,15 +61,19 @@ impl Progress {
         if self.quiet || !step.is_multiple_of(256) {
             return;
         }
+        let first = *self.first_step.get_or_insert(step);
         if let Some(b) = &self.bar {
             b.set_position(step);
+            if step == first {
+                b.reset_eta(); // resumed: the steps before do not count for the rate
+            }
             b.set_message(match growth {
                 Some(g) => format!("t = {time:.4e} s, size {:.1} %", 100.0 * g),
                 None => format!("t = {time:.4e} s"),
             });
         } else if self.last_line.elapsed() > Duration::from_secs(5) {
             self.last_line = Instant::now();
-            let rate = step as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+            let rate = (step - first) as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
             let size = growth.map_or(String::new(), |g| {
                 format!(", particle size {:.1} %", 100.0 * g)
             });
