@@ -2,36 +2,176 @@
 //! wall seconds, all phases included) on the paper's generated sample, for 1 and 2 threads, with
 //! the split by phase.
 //!
-//! `cargo run --release --example bench_solver [-- SETTLE_STEPS TIMED_STEPS [POROSITY]]`
+//! ```text
+//! cargo run --release --example bench_solver -- [PACK_STEPS [TIMED_STEPS [POROSITY]]]
+//!     [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2]
+//! ```
 //!
-//! The sample is first packed as the settle stage packs it (untimed: frictionless growth with the
-//! surface-aware potential and local damping, pausing while overlaps are deep), so that the timed
-//! steps see the contacts of a dense packing; then the same state is stepped on 1 and on 2
-//! threads with friction and Munjiza's potential, as in the compress stage.
+//! Default (self-packing): the sample is first packed as the settle stage packs it (untimed:
+//! frictionless growth with the surface-aware potential and local damping, pausing while overlaps
+//! are deep), so that the timed steps see the contacts of a dense packing.
+//!
+//! `--checkpoint`: instead, the state is loaded from the `checkpoint.json` of a run of the case
+//! (`--config`, default `configs/paper_confined_compression.toml`, with the same `--set`s as the
+//! run; written when `output.checkpoint_every > 0`, e.g. `fdem run CASE --set
+//! output.checkpoint_every=50000 --output DIR`), with the motions and time step of the stage it
+//! was written in. PACK_STEPS and POROSITY are then ignored.
+//!
+//! Either way the same state is then stepped TIMED_STEPS times on each thread count with friction
+//! and Munjiza's potential, as in the compress stage.
 
 use fdem::solver::{Solver, StepSettings};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+struct Args {
+    pack_steps: u64,
+    timed_steps: u64,
+    porosity: Option<String>,
+    checkpoint: Option<PathBuf>,
+    config: PathBuf,
+    sets: Vec<String>,
+    threads: Vec<usize>,
+}
+
+fn usage(msg: &str) -> ! {
+    eprintln!(
+        "bench_solver: {msg}\nusage: bench_solver [PACK_STEPS [TIMED_STEPS [POROSITY]]] \
+         [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2]"
+    );
+    std::process::exit(2)
+}
+
+fn parse() -> Args {
+    let mut a = Args {
+        pack_steps: 10_000,
+        timed_steps: 2_000,
+        porosity: None,
+        checkpoint: None,
+        config: Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml"),
+        sets: Vec::new(),
+        threads: vec![1, 2],
+    };
+    let mut positional = 0;
+    let mut it = std::env::args().skip(1);
+    while let Some(arg) = it.next() {
+        let mut value = |name: &str| it.next().unwrap_or_else(|| usage(&format!("{name} needs a value")));
+        match arg.as_str() {
+            "--checkpoint" => a.checkpoint = Some(value("--checkpoint").into()),
+            "--config" => a.config = value("--config").into(),
+            "--set" => a.sets.push(value("--set")),
+            "--threads" => {
+                a.threads = value("--threads")
+                    .split(',')
+                    .map(|t| t.trim().parse().unwrap_or_else(|_| usage("bad --threads")))
+                    .collect()
+            }
+            _ if arg.starts_with("--") => usage(&format!("unknown option {arg}")),
+            _ => {
+                match positional {
+                    0 => a.pack_steps = arg.parse().unwrap_or_else(|_| usage("bad PACK_STEPS")),
+                    1 => a.timed_steps = arg.parse().unwrap_or_else(|_| usage("bad TIMED_STEPS")),
+                    2 => a.porosity = Some(arg),
+                    _ => usage("too many arguments"),
+                }
+                positional += 1;
+            }
+        }
+    }
+    a
+}
+
 fn main() {
-    let raw: Vec<String> = std::env::args().skip(1).collect();
-    let settle_steps = raw
-        .first()
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(10_000u64);
-    let timed_steps = raw.get(1).and_then(|a| a.parse().ok()).unwrap_or(2_000u64);
-    let sets: Vec<String> = raw
-        .get(2)
-        .map(|n| vec![format!("sample.porosity={n}")])
-        .unwrap_or_default();
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
-    let case = fdem::case::load(&path, &sets).expect("case");
+    let args = parse();
+    let mut sets = args.sets.clone();
+    if args.checkpoint.is_none() {
+        if let Some(n) = &args.porosity {
+            sets.push(format!("sample.porosity={n}"));
+        }
+    }
+    let case = fdem::case::load(&args.config, &sets).expect("case");
     let scene = fdem::scene::build(&case).expect("scene");
     let mut s = fdem::run::solver_for(&case, &scene);
+    let (dt, gravity) = match &args.checkpoint {
+        Some(path) => {
+            let dir = if path.is_file() {
+                path.parent().unwrap_or(Path::new(".")).to_path_buf()
+            } else {
+                path.clone()
+            };
+            let (stage, st) = fdem::run::checkpoint::load_solver(&case, &dir, &mut s)
+                .unwrap_or_else(|e| {
+                    eprintln!("bench_solver: {e}");
+                    std::process::exit(1)
+                });
+            let g = case.stages[stage].gravity;
+            let k = s.mass_scale;
+            println!(
+                "checkpoint {} (stage {:?}, step {}): {} triangles ({} on the surface), {} candidate pairs",
+                dir.join(fdem::run::checkpoint::FILE).display(),
+                case.stages[stage].name,
+                s.step_count,
+                s.active_tris.len(),
+                s.model.surface.len(),
+                s.pairs.len()
+            );
+            (st.step_dt, [g[0] / k, g[1] / k])
+        }
+        None => {
+            let (scale, dt) = pack(&mut s, &case, args.pack_steps);
+            (dt * scale, [0.0, -9.81])
+        }
+    };
+    s.friction = true;
+    s.surface_potential = false;
+    let set = StepSettings {
+        dt,
+        gravity,
+        track_energy: false,
+        measure: false,
+        local_damping: 0.0,
+    };
+    let steps = args.timed_steps;
+    for &threads in &args.threads {
+        let mut t = Solver::clone_state(&s);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let t0 = Instant::now();
+        pool.install(|| {
+            for _ in 0..steps {
+                t.step(&set);
+            }
+        });
+        let wall = t0.elapsed().as_secs_f64();
+        let tm = t.timers;
+        let total = tm.total().as_secs_f64().max(1e-12);
+        let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
+        let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / steps.max(1) as f64;
+        println!(
+            "threads {threads}: {:.2} M triangle-steps/s ({steps} steps in {wall:.2} s, {:.0} us/step); element {:.0} % ({:.0} us), detection {:.0} % ({:.0} us, {} detections), contact {:.0} % ({:.0} us), integration {:.0} % ({:.0} us)",
+            t.active_tris.len() as f64 * steps as f64 / wall / 1e6,
+            1e6 * wall / steps.max(1) as f64,
+            pct(tm.element),
+            us(tm.element),
+            pct(tm.detection),
+            us(tm.detection),
+            t.detections,
+            pct(tm.contact),
+            us(tm.contact),
+            pct(tm.integration),
+            us(tm.integration),
+        );
+    }
+}
+
+/// Packs the sample as the settle stage does (growth, without its pauses' checks of balance),
+/// on 2 threads; returns the particle scale reached and the full-size time step.
+fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64) {
     let settle = &case.stages[0];
-    s.set_motion(fdem::run::stage::stage_motion(&s, settle));
-    let dt = case.solver.safety * fdem::solver::timestep::critical(&s).min();
+    s.set_motion(fdem::run::stage::stage_motion(s, settle));
+    let dt = case.solver.safety * fdem::solver::timestep::critical(s).min();
     // pack: grow the particles (as the settle stage does, without its pauses) with local damping
     let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
     let s0 = 1.0 / lambda;
@@ -50,7 +190,7 @@ fn main() {
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps % 10 == 0 {
                 paused =
-                    fdem::run::checks::max_depth_ratio(&s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
+                    fdem::run::checks::max_depth_ratio(s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);
@@ -76,39 +216,5 @@ fn main() {
         100.0 * scale,
         s.pairs.len()
     );
-    s.friction = true;
-    s.surface_potential = false;
-    for threads in [1usize, 2] {
-        let mut t = Solver::clone_state(&s);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let set = StepSettings {
-            dt: dt * scale,
-            gravity: [0.0, -9.81],
-            track_energy: false,
-            measure: false,
-            local_damping: 0.0,
-        };
-        let t0 = Instant::now();
-        pool.install(|| {
-            for _ in 0..timed_steps {
-                t.step(&set);
-            }
-        });
-        let wall = t0.elapsed().as_secs_f64();
-        let tm = t.timers;
-        let total = tm.total().as_secs_f64().max(1e-12);
-        let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
-        println!(
-            "threads {threads}: {:.2} M triangle-steps/s ({timed_steps} steps in {wall:.2} s); element {:.0} %, detection {:.0} % ({} detections), contact {:.0} %, integration {:.0} %",
-            t.active_tris.len() as f64 * timed_steps as f64 / wall / 1e6,
-            pct(tm.element),
-            pct(tm.detection),
-            t.detections,
-            pct(tm.contact),
-            pct(tm.integration)
-        );
-    }
+    (scale, dt)
 }

@@ -193,6 +193,16 @@ pub fn read(case: &Case, dir: &Path) -> Result<Checkpoint, Failure> {
     Ok(cp)
 }
 
+/// Puts the solver state of the checkpoint in `dir`, written by a run of `case`, into `s`, a
+/// solver freshly built from the same case (as `--resume` does, without the records). Returns the
+/// index of the stage in progress and its state. Benchmarks use it to start from a packing that a
+/// real run produced.
+pub fn load_solver(case: &Case, dir: &Path, s: &mut Solver) -> Result<(usize, StageState), Failure> {
+    let cp = read(case, dir)?;
+    cp.solver.restore(s);
+    Ok((cp.stage, cp.stage_state))
+}
+
 /// Puts a checkpoint's state into a freshly built solver and records.
 pub fn restore(
     cp: Checkpoint,

@@ -134,6 +134,7 @@ pub struct Solver {
     pub(crate) elem_f: Vec<[Vec2; 3]>,
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_out: Vec<step::PairResult>,
+    pub(crate) pair_chunks: Vec<step::PairChunk>,
 }
 
 impl Solver {
@@ -177,6 +178,7 @@ impl Solver {
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: Vec::new(),
+            pair_chunks: Vec::new(),
         };
         s.body_diameter = s
             .model
@@ -231,6 +233,7 @@ impl Solver {
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: self.pair_out.clone(),
+            pair_chunks: Vec::new(),
         }
     }
 

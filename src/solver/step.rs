@@ -1,4 +1,20 @@
-//! One explicit time step, phase by phase (see the module docs of [`crate::solver`]).
+//! One explicit time step (see the module docs of [`crate::solver`]), in two parallel passes:
+//!
+//! 1. **forces** — the CST kernel of every active triangle and the contact kernel of every
+//!    candidate pair, in one parallel region (`rayon::join` of the two chunked loops, so that
+//!    the few pair chunks fill the gaps of the element chunks). Every item writes its own slot;
+//!    each pair chunk also groups the nodal forces of its touching pairs by node chunk.
+//! 2. **nodes** — per node chunk: the element forces are gathered (CSR, active-element order),
+//!    the contact forces added in pair order, and the node is integrated.
+//!
+//! Two fork-joins per step (plus those of a detection) and no serial scatter. Each node's force
+//! is summed in exactly the order of the serial loops (element forces by ascending element, then
+//! the contact forces by ascending pair, node a before node b), so results are byte-identical for
+//! any thread count; work chunks are fixed sizes, never derived from the thread count.
+//!
+//! Phase times: the wall time of each pass is split between the phases it runs in proportion to
+//! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
+//! = pair kernel + adding its forces, integration = the node update.
 
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
@@ -6,7 +22,7 @@ use crate::contact::{self as potential, PairOutcome};
 use crate::fem::element;
 use crate::geom::Vec2;
 use rayon::prelude::*;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
 const ELEM_CHUNK: usize = 512;
@@ -21,25 +37,55 @@ pub struct PairResult {
     pub out: PairOutcome,
 }
 
+/// What one chunk of pairs hands to the node pass and to the serial sums: the nodal forces of
+/// its touching pairs grouped by node chunk (a stable counting sort, so pair order and a-before-b
+/// order survive within each group), their dissipation in pair order, and the deepest overlap.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairChunk {
+    /// Forces on the nodes of node chunk `c`: `forces[starts[c]..starts[c + 1]]`.
+    starts: Vec<u32>,
+    forces: Vec<(u32, Vec2)>,
+    unsorted: Vec<(u32, Vec2)>,
+    cursor: Vec<u32>,
+    dissipated: Vec<f64>,
+    depth: f64,
+    deepest: Option<(u32, u32)>,
+}
+
 #[inline]
 fn acc(f: &mut Vec2, g: Vec2) {
     f[0] += g[0];
     f[1] += g[1];
 }
 
+/// Splits `wall` between phases in proportion to their busy times.
+fn split<const N: usize>(wall: Duration, busy: [Duration; N]) -> [Duration; N] {
+    let total: f64 = busy.iter().map(|b| b.as_secs_f64()).sum();
+    let mut out = [Duration::ZERO; N];
+    if total > 0.0 {
+        for (o, b) in out.iter_mut().zip(busy) {
+            *o = wall.mul_f64(b.as_secs_f64() / total);
+        }
+    } else {
+        out[N - 1] = wall;
+    }
+    out
+}
+
 impl Solver {
     /// Advances the model by one step. Errors are left in `self.inverted` (checked by the caller).
     pub fn step(&mut self, s: &StepSettings) {
         let t0 = Instant::now();
-        self.internal_forces(s);
-        let t1 = Instant::now();
         if self.travel >= self.buffer {
             self.detect();
         }
+        let t1 = Instant::now();
+        let ([elem_busy, pair_busy], dissipated) = self.forces(s);
         let t2 = Instant::now();
-        self.contact_forces(s);
-        let t3 = Instant::now();
+        // the ledger takes the element then the contact dissipation before the update
+        let mut pending = Some(dissipated);
         let measured = s.measure.then(|| {
+            self.add_dissipation(s, pending.take().unwrap());
             let contact: f64 = self
                 .pair_out
                 .iter()
@@ -47,7 +93,7 @@ impl Solver {
                 .sum();
             (super::energy::strain(self), contact, self.ledger)
         });
-        let ke = self.integrate(s);
+        let (ke, node_busy) = self.nodes(s, pending);
         if let Some((strain, contact, ledger)) = measured {
             self.last_energy = Some((
                 self.time,
@@ -60,83 +106,96 @@ impl Solver {
                 },
             ));
         }
-        let t4 = Instant::now();
-        self.timers.element += t1 - t0;
-        self.timers.detection += t2 - t1;
-        self.timers.contact += t3 - t2;
-        self.timers.integration += t4 - t3;
+        let t3 = Instant::now();
+        let [e1, c1] = split(t2 - t1, [elem_busy, pair_busy]);
+        let [e2, c2, i2] = split(t3 - t2, node_busy);
+        self.timers.element += e1 + e2;
+        self.timers.detection += t1 - t0;
+        self.timers.contact += c1 + c2;
+        self.timers.integration += i2;
         self.time += s.dt;
         self.step_count += 1;
     }
 
-    /// CST internal forces (theory §1) of the free bodies' triangles; viscous dissipation.
-    fn internal_forces(&mut self, s: &StepSettings) {
-        let m = &self.model;
+    /// Pass 1: CST internal forces of the free bodies' triangles (theory §1) and potential contact
+    /// forces with Coulomb friction of every candidate pair (theory §2), side by side. Returns the
+    /// busy time of each and the contact dissipation (not yet in the ledger).
+    fn forces(&mut self, s: &StepSettings) -> ([Duration; 2], f64) {
         let n = self.active_tris.len();
         self.elem_f.resize(n, [[0.0; 2]; 3]);
         self.elem_p.resize(n, 0.0);
+        self.pair_out
+            .resize(self.pairs.len(), PairResult::default());
+        let node_chunks = self.model.x.len().div_ceil(NODE_CHUNK);
+        self.pair_chunks
+            .resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), PairChunk::default);
+        let m = &self.model;
         let track = s.track_energy;
-        let firsts: Vec<Option<(u32, f64)>> = self
-            .active_tris
-            .par_chunks(ELEM_CHUNK)
-            .zip(self.elem_f.par_chunks_mut(ELEM_CHUNK))
-            .zip(self.elem_p.par_chunks_mut(ELEM_CHUNK))
-            .map(|((ts, fs), ps)| {
-                let mut first = None;
-                for (k, (&t, f)) in ts.iter().zip(fs.iter_mut()).enumerate() {
-                    let t = t as usize;
-                    let mat = &m.materials[m.tri_mat[t] as usize];
-                    let (x, v) = (m.tri_x(t), m.tri_v(t));
-                    let r = if track {
-                        element::internal_forces_power(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
-                    } else {
-                        element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
-                            .map(|g| (g, 0.0))
-                    };
-                    match r {
-                        Ok((g, p)) => {
-                            *f = g;
-                            ps[k] = p;
-                        }
-                        Err(e) => {
-                            *f = [[0.0; 2]; 3];
-                            ps[k] = 0.0;
-                            if first.is_none() {
-                                first = Some((t as u32, e.jacobian));
-                            }
-                        }
+        let (active, elem_f, elem_p) = (&self.active_tris, &mut self.elem_f, &mut self.elem_p);
+        let elements = || -> Vec<(Option<(u32, f64)>, Duration)> {
+            active
+                .par_chunks(ELEM_CHUNK)
+                .zip(elem_f.par_chunks_mut(ELEM_CHUNK))
+                .zip(elem_p.par_chunks_mut(ELEM_CHUNK))
+                .map(|((ts, fs), ps)| {
+                    let t0 = Instant::now();
+                    let first = element_chunk(m, track, ts, fs, ps);
+                    (first, t0.elapsed())
+                })
+                .collect()
+        };
+        let mut law = self.law;
+        if !self.friction {
+            law.mu = 0.0;
+        }
+        let surface = self.surface_potential;
+        let dt = s.dt;
+        let (pairs, pair_out, chunks) = (&mut self.pairs, &mut self.pair_out, &mut self.pair_chunks);
+        let contacts = || -> Duration {
+            pairs
+                .par_chunks_mut(PAIR_CHUNK)
+                .zip(pair_out.par_chunks_mut(PAIR_CHUNK))
+                .zip(chunks.par_iter_mut())
+                .map(|((ps, outs), pc)| {
+                    let t0 = Instant::now();
+                    for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
+                        *o = pair_kernel(m, &law, surface, dt, p);
                     }
-                }
-                first
-            })
-            .collect();
-        self.inverted = firsts.into_iter().flatten().next();
-        // gather, node by node in a fixed order (parallel and deterministic); this also clears the
-        // forces of the step before
-        let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
-        self.model
-            .f
-            .par_chunks_mut(NODE_CHUNK)
-            .enumerate()
-            .for_each(|(c, fs)| {
-                for (k, f) in fs.iter_mut().enumerate() {
-                    let n = c * NODE_CHUNK + k;
-                    let mut sum = [0.0, 0.0];
-                    for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
-                        let g = ef[(it / 3) as usize][(it % 3) as usize];
-                        sum[0] += g[0];
-                        sum[1] += g[1];
-                    }
-                    *f = sum;
-                }
-            });
-        if track {
+                    pc.collect(m, ps, outs, node_chunks);
+                    t0.elapsed()
+                })
+                .sum()
+        };
+        let (elems, pair_busy) = rayon::join(elements, contacts);
+        self.inverted = elems.iter().find_map(|e| e.0);
+        let elem_busy = elems.iter().map(|e| e.1).sum();
+        // serial, in pair order (cheap: touching pairs only)
+        let mut dissipated = 0.0;
+        let mut depth = 0.0;
+        let mut deepest = None;
+        for pc in &self.pair_chunks {
+            for &d in &pc.dissipated {
+                dissipated += d;
+            }
+            if pc.depth > depth {
+                depth = pc.depth;
+                deepest = pc.deepest;
+            }
+        }
+        self.max_depth = depth;
+        self.max_depth_pair = deepest;
+        ([elem_busy, pair_busy], dissipated)
+    }
+
+    /// Adds this step's viscous (when tracked) and then contact dissipation to the ledger.
+    fn add_dissipation(&mut self, s: &StepSettings, contact: f64) {
+        if s.track_energy {
             let p: f64 = self.elem_p.iter().sum();
             self.ledger.dissipated += p * s.dt;
         }
+        self.ledger.dissipated += contact;
     }
 
-    /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
     pub fn detect(&mut self) {
         let m = &self.model;
         let found = broad::detect(
@@ -165,138 +224,260 @@ impl Solver {
         self.detections += 1;
     }
 
-    /// Potential contact forces with Coulomb friction for every candidate pair (theory §2).
-    fn contact_forces(&mut self, s: &StepSettings) {
-        let m = &self.model;
-        let mut law = self.law;
-        if !self.friction {
-            law.mu = 0.0;
-        }
-        let surface = self.surface_potential;
-        let dt = s.dt;
-        self.pair_out
-            .resize(self.pairs.len(), PairResult::default());
-        self.pairs
-            .par_chunks_mut(PAIR_CHUNK)
-            .zip(self.pair_out.par_chunks_mut(PAIR_CHUNK))
-            .for_each(|(ps, outs)| {
-                for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                    let (a, b) = (p.a as usize, p.b as usize);
-                    let mut r = PairResult::default();
-                    r.out = if surface {
-                        potential::pair_forces_masked(
-                            &m.tri_x(a),
-                            m.surface_edges[a],
-                            &m.tri_v(a),
-                            &m.tri_x(b),
-                            m.surface_edges[b],
-                            &m.tri_v(b),
-                            &law,
-                            dt,
-                            &mut p.slip,
-                            &mut r.fa,
-                            &mut r.fb,
-                        )
-                    } else {
-                        potential::pair_forces(
-                            &m.tri_x(a),
-                            &m.tri_v(a),
-                            &m.tri_x(b),
-                            &m.tri_v(b),
-                            &law,
-                            dt,
-                            &mut p.slip,
-                            &mut r.fa,
-                            &mut r.fb,
-                        )
-                    };
-                    *o = r;
-                }
-            });
-        let (f, tri) = (&mut self.model.f, &self.model.tri);
-        let mut dissipated = 0.0;
-        let mut depth = 0.0;
-        let mut deepest = None;
-        for (p, r) in self.pairs.iter().zip(&self.pair_out) {
-            if !r.out.touching {
-                continue;
-            }
-            let (na, nb) = (tri[p.a as usize], tri[p.b as usize]);
-            for k in 0..3 {
-                acc(&mut f[na[k] as usize], r.fa[k]);
-                acc(&mut f[nb[k] as usize], r.fb[k]);
-            }
-            dissipated += r.out.dissipated;
-            if r.out.depth > depth {
-                depth = r.out.depth;
-                deepest = Some((p.a, p.b));
-            }
-        }
-        self.ledger.dissipated += dissipated;
-        self.max_depth = depth;
-        self.max_depth_pair = deepest;
-    }
-
-    /// Central difference update; kinematic nodes keep their prescribed velocity. Returns the
-    /// kinetic energy at the step's start, ½Σm((v_old+v_new)/2)², when `s.measure` is set.
-    fn integrate(&mut self, s: &StepSettings) -> f64 {
+    /// Pass 2, per node chunk: gather the element forces (this also clears the forces of the step
+    /// before), add the contact forces, then the central difference update; kinematic nodes keep
+    /// their prescribed velocity. Returns the kinetic energy at the step's start,
+    /// ½Σm((v_old+v_new)/2)², when `s.measure` is set, and the busy times of the three parts
+    /// (element gather, contact forces, update). `pending`: the contact dissipation, when the
+    /// ledger still lacks it and the viscous one (see [`Solver::add_dissipation`]).
+    fn nodes(&mut self, s: &StepSettings, pending: Option<f64>) -> (f64, [Duration; 3]) {
         let (dt, g, measure, alpha) = (s.dt, s.gravity, s.measure, s.local_damping);
         let m = &mut self.model;
         let kin = &self.kinematic;
         let body = &m.node_body;
         let mass = &m.mass;
-        let f = &m.f;
-        // per chunk: (work, max v², kinetic energy, locally damped energy)
-        let parts: Vec<[f64; 4]> =
-            m.x.par_chunks_mut(NODE_CHUNK)
-                .zip(m.v.par_chunks_mut(NODE_CHUNK))
-                .enumerate()
-                .map(|(c, (xs, vs))| {
-                    let base = c * NODE_CHUNK;
-                    let mut acc = [0.0f64; 4];
-                    for (k, (x, v)) in xs.iter_mut().zip(vs.iter_mut()).enumerate() {
-                        let n = base + k;
-                        if kin[body[n] as usize] {
-                            // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
-                            acc[0] -= (f[n][0] * v[0] + f[n][1] * v[1]) * dt;
-                        } else {
-                            let im = 1.0 / mass[n];
-                            let old = *v;
-                            // unbalanced force, and its local damping per component
-                            let fu = [f[n][0] + mass[n] * g[0], f[n][1] + mass[n] * g[1]];
-                            let mut fd = [0.0; 2];
-                            if alpha > 0.0 {
-                                for j in 0..2 {
-                                    if old[j] != 0.0 {
-                                        fd[j] = -alpha * fu[j].abs() * old[j].signum();
-                                    }
-                                }
+        let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
+        let pcs = &self.pair_chunks;
+        let track = s.track_energy && pending.is_some();
+        let elem_p = &self.elem_p;
+        // the viscous dissipation is one serial sum in element order: run it beside the nodes
+        let (power, parts) = rayon::join(
+            || track.then(|| elem_p.iter().sum::<f64>()),
+            || -> Vec<([f64; 4], [Duration; 3])> {
+                m.x.par_chunks_mut(NODE_CHUNK)
+                    .zip(m.v.par_chunks_mut(NODE_CHUNK))
+                    .zip(m.f.par_chunks_mut(NODE_CHUNK))
+                    .enumerate()
+                    .map(|(c, ((xs, vs), fs))| {
+                        let t0 = Instant::now();
+                        let base = c * NODE_CHUNK;
+                        for (k, f) in fs.iter_mut().enumerate() {
+                            let n = base + k;
+                            let mut sum = [0.0, 0.0];
+                            for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
+                                let g = ef[(it / 3) as usize][(it % 3) as usize];
+                                sum[0] += g[0];
+                                sum[1] += g[1];
                             }
-                            v[0] += dt * (fu[0] + fd[0]) * im;
-                            v[1] += dt * (fu[1] + fd[1]) * im;
-                            acc[0] += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
-                            acc[3] -= (fd[0] * v[0] + fd[1] * v[1]) * dt;
-                            if measure {
-                                let (ax, ay) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
-                                acc[2] += 0.5 * mass[n] * (ax * ax + ay * ay);
+                            *f = sum;
+                        }
+                        let t1 = Instant::now();
+                        for pc in pcs {
+                            let r = pc.starts[c] as usize..pc.starts[c + 1] as usize;
+                            for &(n, g) in &pc.forces[r] {
+                                acc(&mut fs[n as usize - base], g);
                             }
                         }
-                        x[0] += dt * v[0];
-                        x[1] += dt * v[1];
-                        acc[1] = acc[1].max(v[0] * v[0] + v[1] * v[1]);
-                    }
-                    acc
-                })
-                .collect();
+                        let t2 = Instant::now();
+                        let sums = integrate_chunk(
+                            base, xs, vs, fs, kin, body, mass, dt, g, alpha, measure,
+                        );
+                        let t3 = Instant::now();
+                        (sums, [t1 - t0, t2 - t1, t3 - t2])
+                    })
+                    .collect()
+            },
+        );
+        if let Some(p) = power {
+            self.ledger.dissipated += p * s.dt;
+        }
+        if let Some(d) = pending {
+            self.ledger.dissipated += d;
+        }
         let (mut vmax2, mut ke) = (0.0f64, 0.0);
-        for p in parts {
+        let mut busy = [Duration::ZERO; 3];
+        for (p, b) in parts {
             self.ledger.work += p[0];
             vmax2 = vmax2.max(p[1]);
             ke += p[2];
             self.ledger.dissipated += p[3];
+            for (s, b) in busy.iter_mut().zip(b) {
+                *s += b;
+            }
         }
         // two bodies can approach each other: travel += 2 v_max Δt (theory §3.2)
         self.travel += 2.0 * vmax2.sqrt() * dt;
-        ke
+        (ke, busy)
     }
+}
+
+/// Internal forces (and viscous power when `track`) of one chunk of active triangles; the first
+/// inverted element, if any (its forces are zero).
+#[inline]
+fn element_chunk(
+    m: &crate::model::Model,
+    track: bool,
+    ts: &[u32],
+    fs: &mut [[Vec2; 3]],
+    ps: &mut [f64],
+) -> Option<(u32, f64)> {
+    let mut first = None;
+    for ((&t, f), p) in ts.iter().zip(fs.iter_mut()).zip(ps.iter_mut()) {
+        let t = t as usize;
+        let mat = &m.materials[m.tri_mat[t] as usize];
+        let (x, v) = (m.tri_x(t), m.tri_v(t));
+        let r = if track {
+            element::internal_forces_power(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
+        } else {
+            element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta).map(|g| (g, 0.0))
+        };
+        match r {
+            Ok((g, pw)) => {
+                *f = g;
+                *p = pw;
+            }
+            Err(e) => {
+                *f = [[0.0; 2]; 3];
+                *p = 0.0;
+                if first.is_none() {
+                    first = Some((t as u32, e.jacobian));
+                }
+            }
+        }
+    }
+    first
+}
+
+/// The contact kernel of one pair (updates its friction history).
+#[inline]
+fn pair_kernel(
+    m: &crate::model::Model,
+    law: &crate::contact::ContactLaw,
+    surface: bool,
+    dt: f64,
+    p: &mut Pair,
+) -> PairResult {
+    let (a, b) = (p.a as usize, p.b as usize);
+    let mut r = PairResult::default();
+    r.out = if surface {
+        potential::pair_forces_masked(
+            &m.tri_x(a),
+            m.surface_edges[a],
+            &m.tri_v(a),
+            &m.tri_x(b),
+            m.surface_edges[b],
+            &m.tri_v(b),
+            law,
+            dt,
+            &mut p.slip,
+            &mut r.fa,
+            &mut r.fb,
+        )
+    } else {
+        potential::pair_forces(
+            &m.tri_x(a),
+            &m.tri_v(a),
+            &m.tri_x(b),
+            &m.tri_v(b),
+            law,
+            dt,
+            &mut p.slip,
+            &mut r.fa,
+            &mut r.fb,
+        )
+    };
+    r
+}
+
+impl PairChunk {
+    /// Groups the nodal forces of the chunk's touching pairs by node chunk, in the order of the
+    /// serial scatter (pair by pair; node k of a, then node k of b); records their dissipation and
+    /// the deepest overlap (the first of equal depths).
+    fn collect(
+        &mut self,
+        m: &crate::model::Model,
+        ps: &[Pair],
+        outs: &[PairResult],
+        node_chunks: usize,
+    ) {
+        self.unsorted.clear();
+        self.dissipated.clear();
+        self.depth = 0.0;
+        self.deepest = None;
+        for (p, r) in ps.iter().zip(outs) {
+            if !r.out.touching {
+                continue;
+            }
+            let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
+            for k in 0..3 {
+                self.unsorted.push((na[k], r.fa[k]));
+                self.unsorted.push((nb[k], r.fb[k]));
+            }
+            self.dissipated.push(r.out.dissipated);
+            if r.out.depth > self.depth {
+                self.depth = r.out.depth;
+                self.deepest = Some((p.a, p.b));
+            }
+        }
+        // stable counting sort by node chunk
+        self.starts.clear();
+        self.starts.resize(node_chunks + 1, 0);
+        for &(n, _) in &self.unsorted {
+            self.starts[n as usize / NODE_CHUNK + 1] += 1;
+        }
+        for c in 0..node_chunks {
+            self.starts[c + 1] += self.starts[c];
+        }
+        self.forces.clear();
+        self.forces.resize(self.unsorted.len(), (0, [0.0; 2]));
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.starts[..node_chunks]);
+        for &(n, g) in &self.unsorted {
+            let c = n as usize / NODE_CHUNK;
+            self.forces[self.cursor[c] as usize] = (n, g);
+            self.cursor[c] += 1;
+        }
+    }
+}
+
+/// Central difference update of one node chunk (nodes `base..`); per chunk sums of
+/// (work, max v², kinetic energy, locally damped energy).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn integrate_chunk(
+    base: usize,
+    xs: &mut [Vec2],
+    vs: &mut [Vec2],
+    fs: &[Vec2],
+    kin: &[bool],
+    body: &[u32],
+    mass: &[f64],
+    dt: f64,
+    g: Vec2,
+    alpha: f64,
+    measure: bool,
+) -> [f64; 4] {
+    let mut acc = [0.0f64; 4];
+    for (k, ((x, v), f)) in xs.iter_mut().zip(vs.iter_mut()).zip(fs).enumerate() {
+        let n = base + k;
+        if kin[body[n] as usize] {
+            // work of the prescribed motion on the rest: −f·v Δt (f = force on this node)
+            acc[0] -= (f[0] * v[0] + f[1] * v[1]) * dt;
+        } else {
+            let im = 1.0 / mass[n];
+            let old = *v;
+            // unbalanced force, and its local damping per component
+            let fu = [f[0] + mass[n] * g[0], f[1] + mass[n] * g[1]];
+            let mut fd = [0.0; 2];
+            if alpha > 0.0 {
+                for j in 0..2 {
+                    if old[j] != 0.0 {
+                        fd[j] = -alpha * fu[j].abs() * old[j].signum();
+                    }
+                }
+            }
+            v[0] += dt * (fu[0] + fd[0]) * im;
+            v[1] += dt * (fu[1] + fd[1]) * im;
+            acc[0] += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+            acc[3] -= (fd[0] * v[0] + fd[1] * v[1]) * dt;
+            if measure {
+                let (ax, ay) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));
+                acc[2] += 0.5 * mass[n] * (ax * ax + ay * ay);
+            }
+        }
+        x[0] += dt * v[0];
+        x[1] += dt * v[1];
+        acc[1] = acc[1].max(v[0] * v[0] + v[1] * v[1]);
+    }
+    acc
 }
