@@ -12,6 +12,10 @@
 //! the contact forces by ascending pair, node a before node b), so results are byte-identical for
 //! any thread count; work chunks are fixed sizes, never derived from the thread count.
 //!
+//! Every chunk is its own rayon job (`with_max_len(1)`): rayon's default splitting with two
+//! threads leaves runs of several chunks that cannot be stolen, and one thread then idles while
+//! the other finishes its run at the end of each pass.
+//!
 //! Phase times: the wall time of each pass is split between the phases it runs in proportion to
 //! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
 //! = pair kernel + adding its forces, integration = the node update.
@@ -137,6 +141,7 @@ impl Solver {
                 .par_chunks(ELEM_CHUNK)
                 .zip(elem_f.par_chunks_mut(ELEM_CHUNK))
                 .zip(elem_p.par_chunks_mut(ELEM_CHUNK))
+                .with_max_len(1)
                 .map(|((ts, fs), ps)| {
                     let t0 = Instant::now();
                     let first = element_chunk(m, track, ts, fs, ps);
@@ -156,6 +161,7 @@ impl Solver {
                 .par_chunks_mut(PAIR_CHUNK)
                 .zip(pair_out.par_chunks_mut(PAIR_CHUNK))
                 .zip(chunks.par_iter_mut())
+                .with_max_len(1)
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
                     for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
@@ -247,6 +253,7 @@ impl Solver {
                 m.x.par_chunks_mut(NODE_CHUNK)
                     .zip(m.v.par_chunks_mut(NODE_CHUNK))
                     .zip(m.f.par_chunks_mut(NODE_CHUNK))
+                    .with_max_len(1)
                     .enumerate()
                     .map(|(c, ((xs, vs), fs))| {
                         let t0 = Instant::now();
