@@ -1,17 +1,20 @@
 //! The explicit FEM/DEM solver: one [`Solver::step`] runs the phases in order
 //!
 //! ```text
-//! clear forces → internal forces (CST, free bodies only) → contact detection when the
-//! accumulated travel exceeds the buffer → contact forces (both orderings, friction)
-//! → integrate (central difference; prescribed velocities for kinematic bodies)
+//! contact detection when the accumulated travel exceeds the buffer
+//! → internal forces (CST, free bodies only) beside contact forces (both orderings, friction)
+//! → per node: gather of both, integrate (central difference; prescribed velocities for
+//!   kinematic bodies)
 //! ```
+//!
+//! in two parallel passes (see [`step`]).
 //!
 //! Central difference in velocity–position form (theory §5.1):
 //! $v_{n+1} = v_n + Δt\,(f_n/m + g)$, $x_{n+1} = x_n + Δt\,v_{n+1}$.
 //!
 //! Determinism: every parallel loop writes per item (element, pair, node) into its own slot and
-//! the slots are summed serially in a fixed order, so the results are byte-identical for any
-//! thread count.
+//! the slots are summed in a fixed order (per node by a fixed list, otherwise serially), so the
+//! results are byte-identical for any thread count.
 
 pub mod energy;
 pub mod step;
@@ -44,7 +47,9 @@ pub struct Inflation {
     pub max_radius: f64,
 }
 
-/// Wall-clock time per phase.
+/// Wall-clock time per phase. A pass that runs two phases side by side splits its wall time
+/// in proportion to their busy times: element = CST kernel and the gather of its forces onto the
+/// nodes, contact = pair kernel and adding its forces, integration = the node update.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timers {
     pub element: Duration,

@@ -44,7 +44,9 @@ pub struct PairResult {
 /// What one chunk of pairs hands to the node pass and to the serial sums: the nodal forces of
 /// its touching pairs grouped by node chunk (a stable counting sort, so pair order and a-before-b
 /// order survive within each group), their dissipation in pair order, and the deepest overlap.
+/// Aligned to two cache lines: neighbouring chunks are filled by different threads.
 #[derive(Debug, Clone, Default)]
+#[repr(align(128))]
 pub(crate) struct PairChunk {
     /// Forces on the nodes of node chunk `c`: `forces[starts[c]..starts[c + 1]]`.
     starts: Vec<u32>,
