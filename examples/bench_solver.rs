@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release --example bench_solver -- [PACK_STEPS [TIMED_STEPS [POROSITY]]]
 //!     [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2]
+//!     [--rounds R]
 //! ```
 //!
 //! Default (self-packing): the sample is first packed as the settle stage packs it (untimed:
@@ -18,7 +19,10 @@
 //! was written in. PACK_STEPS and POROSITY are then ignored.
 //!
 //! Either way the same state is then stepped TIMED_STEPS times on each thread count with friction
-//! and Munjiza's potential, as in the compress stage.
+//! and Munjiza's potential, as in the compress stage. With `--rounds R` the timed steps are run in
+//! R rounds, the thread counts taking turns (1, 2, 1, 2, ...), each on its own copy of the state;
+//! the figures are then the medians over the rounds, and the speed-up the median of the ratios of
+//! neighbouring rounds, which a shared machine's drifting load disturbs far less.
 
 use fdem::solver::{Solver, StepSettings};
 use std::path::{Path, PathBuf};
@@ -32,12 +36,14 @@ struct Args {
     config: PathBuf,
     sets: Vec<String>,
     threads: Vec<usize>,
+    rounds: usize,
 }
 
 fn usage(msg: &str) -> ! {
     eprintln!(
         "bench_solver: {msg}\nusage: bench_solver [PACK_STEPS [TIMED_STEPS [POROSITY]]] \
-         [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2]"
+         [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2] \
+         [--rounds R]"
     );
     std::process::exit(2)
 }
@@ -51,6 +57,7 @@ fn parse() -> Args {
         config: Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml"),
         sets: Vec::new(),
         threads: vec![1, 2],
+        rounds: 1,
     };
     let mut positional = 0;
     let mut it = std::env::args().skip(1);
@@ -65,6 +72,13 @@ fn parse() -> Args {
                     .split(',')
                     .map(|t| t.trim().parse().unwrap_or_else(|_| usage("bad --threads")))
                     .collect()
+            }
+            "--rounds" => {
+                a.rounds = value("--rounds")
+                    .parse()
+                    .ok()
+                    .filter(|&r| r > 0)
+                    .unwrap_or_else(|| usage("bad --rounds"))
             }
             _ if arg.starts_with("--") => usage(&format!("unknown option {arg}")),
             _ => {
@@ -132,27 +146,82 @@ fn main() {
         local_damping: 0.0,
     };
     let steps = args.timed_steps;
-    for &threads in &args.threads {
-        let mut t = Solver::clone_state(&s);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let t0 = Instant::now();
-        pool.install(|| {
-            for _ in 0..steps {
-                t.step(&set);
-            }
-        });
-        let wall = t0.elapsed().as_secs_f64();
+    let per_round = steps.div_ceil(args.rounds as u64);
+    let tris = s.active_tris.len() as f64;
+    struct Run {
+        threads: usize,
+        pool: rayon::ThreadPool,
+        state: Solver,
+        steps: u64,
+        wall: f64,
+        /// triangle-steps per second of each round
+        rates: Vec<f64>,
+    }
+    let mut runs: Vec<Run> = args
+        .threads
+        .iter()
+        .map(|&threads| Run {
+            threads,
+            pool: rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap(),
+            state: Solver::clone_state(&s),
+            steps: 0,
+            wall: 0.0,
+            rates: Vec::new(),
+        })
+        .collect();
+    for _ in 0..args.rounds {
+        for r in runs.iter_mut() {
+            let n = per_round.min(steps - r.steps);
+            let t = &mut r.state;
+            let t0 = Instant::now();
+            r.pool.install(|| {
+                for _ in 0..n {
+                    t.step(&set);
+                }
+            });
+            let wall = t0.elapsed().as_secs_f64();
+            r.steps += n;
+            r.wall += wall;
+            r.rates.push(tris * n as f64 / wall.max(1e-12));
+        }
+    }
+    let median = |v: &mut Vec<f64>| -> f64 {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        if n % 2 == 1 {
+            v[n / 2]
+        } else {
+            0.5 * (v[n / 2 - 1] + v[n / 2])
+        }
+    };
+    let base_rates = runs[0].rates.clone();
+    for r in &runs {
+        let t = &r.state;
         let tm = t.timers;
         let total = tm.total().as_secs_f64().max(1e-12);
         let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
-        let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / steps.max(1) as f64;
+        let us = |d: std::time::Duration| 1e6 * d.as_secs_f64() / r.steps.max(1) as f64;
+        let rate = if args.rounds > 1 {
+            median(&mut r.rates.clone())
+        } else {
+            tris * r.steps as f64 / r.wall
+        };
+        let speedup = if args.rounds > 1 && r.threads != runs[0].threads {
+            let mut q: Vec<f64> = r.rates.iter().zip(&base_rates).map(|(a, b)| a / b).collect();
+            format!(", {:.2} x {} thread(s) (median of {} rounds)", median(&mut q), runs[0].threads, q.len())
+        } else {
+            String::new()
+        };
         println!(
-            "threads {threads}: {:.2} M triangle-steps/s ({steps} steps in {wall:.2} s, {:.0} us/step); element {:.0} % ({:.0} us), detection {:.0} % ({:.0} us, {} detections), contact {:.0} % ({:.0} us), integration {:.0} % ({:.0} us)",
-            t.active_tris.len() as f64 * steps as f64 / wall / 1e6,
-            1e6 * wall / steps.max(1) as f64,
+            "threads {}: {:.2} M triangle-steps/s ({} steps in {:.2} s, {:.0} us/step{speedup}); element {:.0} % ({:.0} us), detection {:.0} % ({:.0} us, {} detections), contact {:.0} % ({:.0} us), integration {:.0} % ({:.0} us)",
+            r.threads,
+            rate / 1e6,
+            r.steps,
+            r.wall,
+            1e6 * r.wall / r.steps.max(1) as f64,
             pct(tm.element),
             us(tm.element),
             pct(tm.detection),
