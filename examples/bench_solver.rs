@@ -233,6 +233,25 @@ fn main() {
             us(tm.integration),
         );
     }
+    // the thread counts must have computed the same bits
+    let bits = |t: &Solver| -> Vec<u64> {
+        let m = &t.model;
+        m.x.iter()
+            .chain(&m.v)
+            .chain(&m.f)
+            .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .chain([t.ledger.work.to_bits(), t.ledger.dissipated.to_bits()])
+            .collect()
+    };
+    let first = bits(&runs[0].state);
+    let same = runs.iter().all(|r| bits(&r.state) == first);
+    println!(
+        "final states (x, v, f, energy ledger) of all thread counts {}",
+        if same { "bit-identical" } else { "DIFFER" }
+    );
+    if !same {
+        std::process::exit(1);
+    }
 }
 
 /// Packs the sample as the settle stage does (growth, without its pauses' checks of balance),
