@@ -54,7 +54,8 @@ fn parse() -> Args {
         timed_steps: 2_000,
         porosity: None,
         checkpoint: None,
-        config: Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml"),
+        config: Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("configs/paper_confined_compression.toml"),
         sets: Vec::new(),
         threads: vec![1, 2],
         rounds: 1,
@@ -62,7 +63,10 @@ fn parse() -> Args {
     let mut positional = 0;
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
-        let mut value = |name: &str| it.next().unwrap_or_else(|| usage(&format!("{name} needs a value")));
+        let mut value = |name: &str| {
+            it.next()
+                .unwrap_or_else(|| usage(&format!("{name} needs a value")))
+        };
         match arg.as_str() {
             "--checkpoint" => a.checkpoint = Some(value("--checkpoint").into()),
             "--config" => a.config = value("--config").into(),
@@ -210,8 +214,18 @@ fn main() {
             tris * r.steps as f64 / r.wall
         };
         let speedup = if args.rounds > 1 && r.threads != runs[0].threads {
-            let mut q: Vec<f64> = r.rates.iter().zip(&base_rates).map(|(a, b)| a / b).collect();
-            format!(", {:.2} x {} thread(s) (median of {} rounds)", median(&mut q), runs[0].threads, q.len())
+            let mut q: Vec<f64> = r
+                .rates
+                .iter()
+                .zip(&base_rates)
+                .map(|(a, b)| a / b)
+                .collect();
+            format!(
+                ", {:.2} x {} thread(s) (median of {} rounds)",
+                median(&mut q),
+                runs[0].threads,
+                q.len()
+            )
         } else {
             String::new()
         };
@@ -276,7 +290,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
     pool2.install(|| {
         let mut paused = false;
         while scale < 1.0 && packing_steps < 4 * settle_steps {
-            if packing_steps % 10 == 0 {
+            if packing_steps.is_multiple_of(10) {
                 paused =
                     fdem::run::checks::max_depth_ratio(s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
             }

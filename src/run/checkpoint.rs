@@ -197,7 +197,11 @@ pub fn read(case: &Case, dir: &Path) -> Result<Checkpoint, Failure> {
 /// solver freshly built from the same case (as `--resume` does, without the records). Returns the
 /// index of the stage in progress and its state. Benchmarks use it to start from a packing that a
 /// real run produced.
-pub fn load_solver(case: &Case, dir: &Path, s: &mut Solver) -> Result<(usize, StageState), Failure> {
+pub fn load_solver(
+    case: &Case,
+    dir: &Path,
+    s: &mut Solver,
+) -> Result<(usize, StageState), Failure> {
     let cp = read(case, dir)?;
     cp.solver.restore(s);
     Ok((cp.stage, cp.stage_state))

@@ -90,6 +90,7 @@ impl Solver {
         let t2 = Instant::now();
         // the ledger takes the element then the contact dissipation before the update
         let mut pending = Some(dissipated);
+        let tm = Instant::now();
         let measured = s.measure.then(|| {
             self.add_dissipation(s, pending.take().unwrap());
             let contact: f64 = self
@@ -99,6 +100,7 @@ impl Solver {
                 .sum();
             (super::energy::strain(self), contact, self.ledger)
         });
+        let measuring = tm.elapsed();
         let (ke, node_busy) = self.nodes(s, pending);
         if let Some((strain, contact, ledger)) = measured {
             self.last_energy = Some((
@@ -114,11 +116,11 @@ impl Solver {
         }
         let t3 = Instant::now();
         let [e1, c1] = split(t2 - t1, [elem_busy, pair_busy]);
-        let [e2, c2, i2] = split(t3 - t2, node_busy);
+        let [e2, c2, i2] = split(t3 - t2 - measuring, node_busy);
         self.timers.element += e1 + e2;
         self.timers.detection += t1 - t0;
         self.timers.contact += c1 + c2;
-        self.timers.integration += i2;
+        self.timers.integration += i2 + measuring;
         self.time += s.dt;
         self.step_count += 1;
     }
@@ -157,7 +159,8 @@ impl Solver {
         }
         let surface = self.surface_potential;
         let dt = s.dt;
-        let (pairs, pair_out, chunks) = (&mut self.pairs, &mut self.pair_out, &mut self.pair_chunks);
+        let (pairs, pair_out, chunks) =
+            (&mut self.pairs, &mut self.pair_out, &mut self.pair_chunks);
         let contacts = || -> Duration {
             pairs
                 .par_chunks_mut(PAIR_CHUNK)
