@@ -25,13 +25,16 @@ struct Aabb {
 /// * `surface` — ids of the triangles that may touch (ascending),
 /// * `corners(t)` — current node positions of triangle `t`,
 /// * `body(t)` — its body, `kinematic[body]` — whether that body's motion is prescribed,
-/// * `buffer` — pairs closer than about this distance are kept.
-pub fn detect(
+/// * `buffer` — pairs closer than about this distance are kept;
+/// * `same_body(a, b)` — with fracture, whether two triangles of one body may touch (fragments,
+///   broken faces); `None`: never (no extra work per pair).
+pub fn detect<S: Fn(u32, u32) -> bool + Sync>(
     surface: &[u32],
     corners: impl Fn(u32) -> [Vec2; 3] + Sync,
     body: &[u32],
     kinematic: &[bool],
     buffer: f64,
+    same_body: Option<&S>,
 ) -> Vec<(u32, u32)> {
     let n = surface.len();
     if n < 2 {
@@ -114,9 +117,12 @@ pub fn detect(
                     for &j in &list[k + 1..] {
                         let tj = surface[j as usize];
                         let body_j = body[tj as usize];
-                        if body_i == body_j
-                            || (kinematic[body_i as usize] && kinematic[body_j as usize])
-                        {
+                        if body_i == body_j {
+                            match same_body {
+                                Some(ok) if !kinematic[body_i as usize] && ok(ti, tj) => {}
+                                _ => continue,
+                            }
+                        } else if kinematic[body_i as usize] && kinematic[body_j as usize] {
                             continue;
                         }
                         let bj = boxes[j as usize];
@@ -197,7 +203,14 @@ mod tests {
         kin[0] = true;
         kin[1] = true;
         let surface: Vec<u32> = (0..600).collect();
-        let got = detect(&surface, |t| tris[t as usize], &body, &kin, 0.004);
+        let got = detect(
+            &surface,
+            |t| tris[t as usize],
+            &body,
+            &kin,
+            0.004,
+            None::<&fn(u32, u32) -> bool>,
+        );
         assert_eq!(got, brute(&tris, &body, &kin, 0.004));
         assert!(got.len() > 100);
     }

@@ -459,6 +459,45 @@ pub fn joint_forces(
     }
 }
 
+/// Elastic energy stored in an intact joint (J per m of thickness): the Simpson sum
+/// `Σ w_k e_k`, `w = (h/6, h/6, 2h/3)`, of the energy recoverable by unloading each point at its
+/// current damage (the same quantity the kernel books as dissipated when the joint breaks),
+/// plus `½ (p/h) o²` for points in compression. The nodal forces of [`joint_forces`] are the
+/// derivatives of this sum (for fixed `h` and damage), so energy.csv's balance closes with it.
+/// A broken or degenerate joint stores nothing.
+pub fn joint_energy(x: &[Vec2; 4], law: &JointLaw, state: &JointState) -> f64 {
+    if state.broken {
+        return 0.0;
+    }
+    let a = sub(x[1], x[0]);
+    let b = sub(x[2], x[3]);
+    let e = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+    let h = norm(e);
+    if !(h > 0.0 && h.is_finite()) {
+        return 0.0;
+    }
+    let t = [e[0] / h, e[1] / h];
+    let n = [-t[1], t[0]];
+    let d0 = sub(x[3], x[0]);
+    let d1 = sub(x[2], x[1]);
+    let (o0, s0) = (dot(d0, n), dot(d0, t));
+    let (o1, s1) = (dot(d1, n), dot(d1, t));
+    let os = [(o0, s0), (o1, s1), (0.5 * (o0 + o1), 0.5 * (s0 + s1))];
+    let w = [h / 6.0, h / 6.0, 2.0 * h / 3.0];
+    let nl = Normal::new(h, law);
+    let mut sum = 0.0;
+    for k in 0..3 {
+        let (o, s) = os[k];
+        let pt = point(o, s, state.damage[k], &nl, law);
+        let mut e = pt.stored(&nl);
+        if o < 0.0 {
+            e += 0.5 * nl.k * o * o;
+        }
+        sum += w[k] * e;
+    }
+    sum
+}
+
 /// Critical time step of one intact joint between nodes of lumped mass `node_mass` (kg per
 /// metre of thickness): `Δt = 2 √(m / p)`.
 ///

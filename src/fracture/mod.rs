@@ -6,8 +6,10 @@
 //! * [`joint::softening_z`], [`joint::softening_integral`] — the softening curve z(D) and ∫₀ᴰ z.
 
 pub mod joint;
+pub mod network;
 
+pub use network::Fracture;
 pub use joint::{
-    joint_critical_dt, joint_forces, softening_integral, softening_z, FailureMode, JointLaw,
+    joint_critical_dt, joint_energy, joint_forces, softening_integral, softening_z, FailureMode, JointLaw,
     JointOutcome, JointState, Z_INTEGRAL,
 };

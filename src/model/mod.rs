@@ -8,6 +8,8 @@
 
 use crate::case::{Case, Motion};
 use crate::fem::{element, Lame};
+use crate::fracture::network::{self, Fracture};
+use crate::fracture::JointLaw;
 use crate::geom::Vec2;
 use crate::scene::{BodyKind, Scene};
 use std::ops::Range;
@@ -61,6 +63,27 @@ pub struct Model {
     // ---- bodies and materials
     pub bodies: Vec<BodyInfo>,
     pub materials: Vec<MaterialParams>,
+    // ---- fracture (issue 5): `None` without `[fracture]`, and then nothing else changes
+    pub fracture: Option<Fracture>,
+}
+
+/// Whether a scene body gets joints when `[fracture]` is on: every free body that is not a
+/// wall (the generated particles and free `[[body]]`s; walls and bodies with prescribed motion
+/// stay continuous).
+pub fn breakable(kind: BodyKind, motion: Motion) -> bool {
+    kind != BodyKind::Wall && motion == Motion::Free
+}
+
+/// The joint law of a case's `[fracture]` table.
+pub fn joint_law(f: &crate::case::FractureSpec) -> JointLaw {
+    JointLaw {
+        ft: f.tensile_strength,
+        cohesion: f.cohesion,
+        mu_i: f.internal_friction_angle.tan(),
+        gi: f.fracture_energy_i,
+        gii: f.fracture_energy_ii,
+        penalty: f.joint_penalty,
+    }
 }
 
 impl Model {
@@ -75,8 +98,26 @@ impl Model {
                 young: m.young,
             })
             .collect();
-        let nn = scene.nodes();
         let nt = scene.triangles();
+        // breakable bodies are split into separate triangles joined by joints
+        let splits: Vec<Option<network::Split>> = scene
+            .bodies
+            .iter()
+            .map(|b| {
+                (case.fracture.is_some() && breakable(b.kind, b.motion))
+                    .then(|| network::split(&b.mesh.nodes, &b.mesh.tris))
+            })
+            .collect();
+        let nn: usize = scene
+            .bodies
+            .iter()
+            .zip(&splits)
+            .map(|(b, sp)| sp.as_ref().map_or(b.mesh.nodes.len(), |sp| sp.nodes.len()))
+            .sum();
+        let mut fracture = case
+            .fracture
+            .as_ref()
+            .map(|f| Fracture::new(joint_law(f), nt));
         let mut m = Model {
             x: Vec::with_capacity(nn),
             x_ref: Vec::new(),
@@ -93,17 +134,22 @@ impl Model {
             surface_edges: vec![0; nt],
             bodies: Vec::with_capacity(scene.bodies.len()),
             materials,
+            fracture: None,
         };
         for (bi, b) in scene.bodies.iter().enumerate() {
             let n0 = m.x.len() as u32;
             let t0 = m.tri.len() as u32;
             let rho = m.materials[b.material].density;
-            m.x.extend_from_slice(&b.mesh.nodes);
-            m.v.extend(std::iter::repeat_n(b.velocity, b.mesh.nodes.len()));
+            let (nodes, tris) = match &splits[bi] {
+                Some(sp) => (&sp.nodes, &sp.tris),
+                None => (&b.mesh.nodes, &b.mesh.tris),
+            };
+            m.x.extend_from_slice(nodes);
+            m.v.extend(std::iter::repeat_n(b.velocity, nodes.len()));
             m.node_body
-                .extend(std::iter::repeat_n(bi as u32, b.mesh.nodes.len()));
+                .extend(std::iter::repeat_n(bi as u32, nodes.len()));
             let mut body_mass = 0.0;
-            for t in &b.mesh.tris {
+            for t in tris {
                 let g = [t[0] + n0, t[1] + n0, t[2] + n0];
                 let xs = [m.x[g[0] as usize], m.x[g[1] as usize], m.x[g[2] as usize]];
                 // meshes are checked CCW with positive area; a failure here is a bug upstream
@@ -118,8 +164,12 @@ impl Model {
                 m.tri_body.push(bi as u32);
                 m.tri_mat.push(b.material as u16);
             }
+            // the split mesh keeps each triangle's corner order, so the edges are the same
             for (ti, k) in b.mesh.boundary_edges() {
                 m.surface_edges[(t0 + ti) as usize] |= 1 << k;
+            }
+            if let (Some(fr), Some(sp)) = (fracture.as_mut(), &splits[bi]) {
+                fr.add_body(bi as u32, n0, t0, sp);
             }
             m.bodies.push(BodyInfo {
                 name: b.name.clone(),
@@ -136,7 +186,24 @@ impl Model {
             .filter(|&t| m.surface_edges[t as usize] != 0)
             .collect();
         m.x_ref = m.x.clone();
+        if let Some(fr) = fracture.as_mut() {
+            fr.finish(nn, &m.surface_edges, &m.tri_body);
+        }
+        m.fracture = fracture;
         m
+    }
+
+    /// Number of joints (0 without `[fracture]`).
+    pub fn joints(&self) -> usize {
+        self.fracture.as_ref().map_or(0, |f| f.len())
+    }
+
+    /// After joints broke (or on resume): broken faces become boundary edges, their triangles
+    /// join the contact surface; fragments are relabelled.
+    pub fn refresh_fracture(&mut self) {
+        if let Some(fr) = self.fracture.as_mut() {
+            fr.refresh(&mut self.surface_edges, &mut self.surface);
+        }
     }
 
     pub fn tri_x(&self, t: usize) -> [Vec2; 3] {

@@ -8,6 +8,7 @@ use super::record::Records;
 use super::stage::{Context, Saver, StageState};
 use crate::case::{Case, Motion};
 use crate::error::{CaseError, Failure, RunError};
+use crate::fracture::FailureMode;
 use crate::geom::Vec2;
 use crate::output::atomic;
 use crate::solver::{Pair, Solver};
@@ -38,6 +39,30 @@ pub struct SolverState {
     platen_travel: f64,
     mass_scale: f64,
     motion: Vec<Motion>,
+    /// Joint states `(damage, broken, mode)` (mode 0 none, 1 I, 2 II, 3 mixed); absent without
+    /// `[fracture]`, so such checkpoints are unchanged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    joints: Option<Vec<([f64; 3], bool, u8)>>,
+    #[serde(default)]
+    joints_broken: u64,
+}
+
+fn mode_code(m: Option<FailureMode>) -> u8 {
+    match m {
+        None => 0,
+        Some(FailureMode::I) => 1,
+        Some(FailureMode::II) => 2,
+        Some(FailureMode::Mixed) => 3,
+    }
+}
+
+fn mode_of(c: u8) -> Option<FailureMode> {
+    match c {
+        1 => Some(FailureMode::I),
+        2 => Some(FailureMode::II),
+        3 => Some(FailureMode::Mixed),
+        _ => None,
+    }
 }
 
 impl SolverState {
@@ -62,6 +87,13 @@ impl SolverState {
             platen_travel: s.platen_travel,
             mass_scale: s.mass_scale,
             motion: s.motion.clone(),
+            joints: m.fracture.as_ref().map(|fr| {
+                fr.state
+                    .iter()
+                    .map(|st| (st.damage, st.broken, mode_code(st.mode)))
+                    .collect()
+            }),
+            joints_broken: s.joints_broken,
         }
     }
 
@@ -92,6 +124,15 @@ impl SolverState {
         }
         s.platen_travel = self.platen_travel;
         s.mass_scale = self.mass_scale;
+        s.joints_broken = self.joints_broken;
+        if let (Some(fr), Some(js)) = (s.model.fracture.as_mut(), self.joints) {
+            for (st, (damage, broken, mode)) in fr.state.iter_mut().zip(js) {
+                st.damage = damage;
+                st.broken = broken;
+                st.mode = mode_of(mode);
+            }
+            s.model.refresh_fracture();
+        }
     }
 }
 

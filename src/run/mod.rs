@@ -1,6 +1,7 @@
 //! `fdem run`: generate the sample, then run the case's stages in order, writing frames, CSV
 //! files and `summary.json`.
 
+pub mod breakage;
 pub mod checkpoint;
 pub mod checks;
 pub mod modulus;
@@ -123,6 +124,11 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         stages_done: Vec::new(),
     };
     let mut summary = app::summary_head(case, &scene);
+    if solver.model.fracture.is_some() {
+        // split breakable bodies: three nodes per triangle
+        summary["nodes"] = json!(solver.model.x.len());
+        summary["joints"] = json!(solver.model.joints());
+    }
     let mut resumed = None;
     match checkpoint {
         Some(cp) => {
@@ -178,6 +184,9 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     }
     ctx.records
         .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
+    if let Some(b) = breakage::summary(&solver) {
+        summary["fracture"] = b;
+    }
     if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
         summary["constrained_modulus"] = st["constrained_modulus"].clone();
         summary["k0"] = st["k0"].clone();

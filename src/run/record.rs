@@ -145,6 +145,15 @@ impl Records {
                 cell.push(vtu::Field::F64("sigma3", 1, s3));
             }
         }
+        if want("broken") {
+            cell.push(vtu::Field::F64(
+                "broken",
+                1,
+                m.fracture
+                    .as_ref()
+                    .map_or_else(|| vec![0.0; m.tri.len()], |fr| fr.broken_fraction()),
+            ));
+        }
         if want("velocity") {
             point.push(vtu::Field::F64(
                 "velocity",
@@ -163,8 +172,26 @@ impl Records {
             ));
         }
         vtu::write_triangles(&self.dir.join(&rel), &m.x, &m.tri, cell, point)?;
+        if let Some(fr) = &m.fracture {
+            let jrel = format!("frames/{}_joints_{idx:06}.vtu", self.name);
+            write_joints(&self.dir.join(jrel), m, fr)?;
+        }
         self.frames.push((s.time, rel));
-        vtu::write_pvd(&self.dir.join(format!("{}.pvd", self.name)), &self.frames)
+        vtu::write_pvd(&self.dir.join(format!("{}.pvd", self.name)), &self.frames)?;
+        if m.fracture.is_some() {
+            self.write_joint_pvd()?;
+        }
+        Ok(())
+    }
+
+    /// The `.pvd` collection of the joint frames (`NAME_joints.pvd`), when there are joints.
+    pub fn write_joint_pvd(&self) -> Result<(), RunError> {
+        let frames: Vec<(f64, String)> = self
+            .frames
+            .iter()
+            .map(|(t, f)| (*t, f.replacen(&format!("frames/{}_", self.name), &format!("frames/{}_joints_", self.name), 1)))
+            .collect();
+        vtu::write_pvd(&self.dir.join(format!("{}_joints.pvd", self.name)), &frames)
     }
 
     /// Writes the CSV files (atomically).
@@ -180,4 +207,55 @@ impl Records {
         }
         Ok(())
     }
+}
+
+/// One joint frame: a line cell per joint between the mid-points of its two node pairs, with
+/// cell data `damage` (largest damage of its three integration points; 1 once broken), `broken`
+/// (0/1) and `mode` (0 intact, 1 mode I, 2 mode II, 3 mixed).
+fn write_joints(
+    path: &Path,
+    m: &crate::model::Model,
+    fr: &crate::fracture::Fracture,
+) -> Result<(), RunError> {
+    use crate::fracture::FailureMode;
+    let nj = fr.len();
+    let mut pts = Vec::with_capacity(2 * nj);
+    let mut cells = Vec::with_capacity(nj);
+    let mut damage = Vec::with_capacity(nj);
+    let mut broken = Vec::with_capacity(nj);
+    let mut mode = Vec::with_capacity(nj);
+    let mid = |a: u32, b: u32| {
+        let (p, q) = (m.x[a as usize], m.x[b as usize]);
+        [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]
+    };
+    for (j, n) in fr.nodes.iter().enumerate() {
+        let st = &fr.state[j];
+        let k = pts.len() as u32;
+        pts.push(mid(n[0], n[3]));
+        pts.push(mid(n[1], n[2]));
+        cells.push([k, k + 1]);
+        damage.push(if st.broken {
+            1.0
+        } else {
+            st.damage[0].max(st.damage[1]).max(st.damage[2])
+        });
+        broken.push(st.broken as i32);
+        mode.push(match (st.broken, st.mode) {
+            (false, _) => 0,
+            (true, Some(FailureMode::I)) => 1,
+            (true, Some(FailureMode::II)) => 2,
+            (true, _) => 3,
+        });
+    }
+    let bytes = vtu::encode(
+        &pts,
+        &cells,
+        vec![
+            vtu::Field::F64("damage", 1, damage),
+            vtu::Field::I32("broken", broken),
+            vtu::Field::I32("mode", mode),
+        ],
+        Vec::new(),
+    )?;
+    atomic::write(path, &bytes)
 }

@@ -2,7 +2,8 @@
 //!
 //! Balance: kinetic + strain + contact + dissipated − work = constant (the initial total), where
 //! contact is the normal potential $p_n∫_Ω(φ_a+φ_b)\,dA$ of every overlap plus the elastic energy
-//! stored in the tangential springs.
+//! stored in the tangential springs. With `[fracture]`, strain includes the joints' elastic
+//! energy and dissipated their fracture energy (and what a joint still stored when it broke).
 
 use super::Solver;
 use crate::contact as potential;
@@ -20,8 +21,27 @@ pub fn kinetic(s: &Solver) -> f64 {
         .sum()
 }
 
-/// Σ A₀ψ over the free bodies' triangles.
+/// Σ A₀ψ over the free bodies' triangles, plus the elastic energy of the intact joints
+/// ([`crate::fracture::joint_energy`]; their fracture energy is in `dissipated`).
 pub fn strain(s: &Solver) -> f64 {
+    let m = &s.model;
+    let Some(fr) = m.fracture.as_ref() else {
+        return elements(s);
+    };
+    let joints: f64 = fr.nodes
+            .iter()
+            .zip(&fr.state)
+            .zip(&fr.body)
+            .filter(|((_, st), &b)| !st.broken && !s.kinematic[b as usize])
+            .map(|((n, st), _)| {
+                let xs = n.map(|i| m.x[i as usize]);
+                crate::fracture::joint_energy(&xs, &fr.law, st)
+            })
+            .sum();
+    joints + elements(s)
+}
+
+fn elements(s: &Solver) -> f64 {
     let m = &s.model;
     s.active_tris
         .iter()

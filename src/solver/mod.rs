@@ -1,7 +1,8 @@
 //! The explicit FEM/DEM solver: one [`Solver::step`] runs the phases in order
 //!
 //! ```text
-//! clear forces → internal forces (CST, free bodies only) → contact detection when the
+//! clear forces → internal forces (CST, free bodies only) → joint forces (only with
+//! `[fracture]`; broken joints open the contact surface) → contact detection when the
 //! accumulated travel exceeds the buffer → contact forces (both orderings, friction)
 //! → integrate (central difference; prescribed velocities for kinematic bodies)
 //! ```
@@ -51,11 +52,13 @@ pub struct Timers {
     pub detection: Duration,
     pub contact: Duration,
     pub integration: Duration,
+    /// Joint forces and breakage bookkeeping (zero without `[fracture]`).
+    pub joint: Duration,
 }
 
 impl Timers {
     pub fn total(&self) -> Duration {
-        self.element + self.detection + self.contact + self.integration
+        self.element + self.detection + self.contact + self.integration + self.joint
     }
 }
 
@@ -134,6 +137,10 @@ pub struct Solver {
     pub(crate) elem_f: Vec<[Vec2; 3]>,
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_out: Vec<step::PairResult>,
+    pub(crate) joint_f: Vec<[Vec2; 4]>,
+    /// Joints broken so far by the solver (for the progress of a run; the joint states hold the
+    /// truth).
+    pub joints_broken: u64,
 }
 
 impl Solver {
@@ -177,6 +184,8 @@ impl Solver {
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: Vec::new(),
+            joint_f: Vec::new(),
+            joints_broken: 0,
         };
         s.body_diameter = s
             .model
@@ -231,6 +240,8 @@ impl Solver {
             elem_f: Vec::new(),
             elem_p: Vec::new(),
             pair_out: self.pair_out.clone(),
+            joint_f: Vec::new(),
+            joints_broken: self.joints_broken,
         }
     }
 

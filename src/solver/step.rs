@@ -12,6 +12,7 @@ use std::time::Instant;
 const ELEM_CHUNK: usize = 512;
 const PAIR_CHUNK: usize = 256;
 const NODE_CHUNK: usize = 512;
+const JOINT_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
 #[derive(Debug, Clone, Copy, Default)]
@@ -32,6 +33,10 @@ impl Solver {
     pub fn step(&mut self, s: &StepSettings) {
         let t0 = Instant::now();
         self.internal_forces(s);
+        let tj = Instant::now();
+        if self.model.fracture.is_some() {
+            self.joint_forces();
+        }
         let t1 = Instant::now();
         if self.travel >= self.buffer {
             self.detect();
@@ -61,7 +66,8 @@ impl Solver {
             ));
         }
         let t4 = Instant::now();
-        self.timers.element += t1 - t0;
+        self.timers.element += tj - t0;
+        self.timers.joint += t1 - tj;
         self.timers.detection += t2 - t1;
         self.timers.contact += t3 - t2;
         self.timers.integration += t4 - t3;
@@ -136,15 +142,96 @@ impl Solver {
         }
     }
 
+    /// Joint forces (theory §4), in fixed chunks of joints, each joint writing its own four nodal
+    /// forces, then gathered node by node in a fixed order and added to the element forces.
+    /// Fracture energy goes to `dissipated`. A joint that breaks opens the contact surface
+    /// (its faces become boundary edges) and forces a detection in this step.
+    fn joint_forces(&mut self) {
+        let Some(fr) = self.model.fracture.as_mut() else {
+            return;
+        };
+        let x = &self.model.x;
+        let kin = &self.kinematic;
+        let nj = fr.nodes.len();
+        self.joint_f.resize(nj, [[0.0; 2]; 4]);
+        let law = fr.law;
+        let (nodes, body) = (&fr.nodes, &fr.body);
+        // per chunk: (dissipated, number newly broken)
+        let parts: Vec<(f64, u32)> = fr
+            .state
+            .par_chunks_mut(JOINT_CHUNK)
+            .zip(self.joint_f.par_chunks_mut(JOINT_CHUNK))
+            .enumerate()
+            .map(|(c, (sts, fs))| {
+                let mut acc = (0.0, 0u32);
+                for (k, (st, f)) in sts.iter_mut().zip(fs.iter_mut()).enumerate() {
+                    *f = [[0.0; 2]; 4];
+                    let j = c * JOINT_CHUNK + k;
+                    if st.broken || kin[body[j] as usize] {
+                        continue;
+                    }
+                    let n = nodes[j];
+                    let xs = [
+                        x[n[0] as usize],
+                        x[n[1] as usize],
+                        x[n[2] as usize],
+                        x[n[3] as usize],
+                    ];
+                    let out = crate::fracture::joint_forces(&xs, &law, st, f);
+                    acc.0 += out.dissipated;
+                    acc.1 += out.newly_broken as u32;
+                }
+                acc
+            })
+            .collect();
+        let (ptr, items, jf) = (&fr.gather_ptr, &fr.gather, &self.joint_f);
+        self.model
+            .f
+            .par_chunks_mut(NODE_CHUNK)
+            .enumerate()
+            .for_each(|(c, fs)| {
+                for (k, f) in fs.iter_mut().enumerate() {
+                    let n = c * NODE_CHUNK + k;
+                    let list = &items[ptr[n] as usize..ptr[n + 1] as usize];
+                    if list.is_empty() {
+                        continue;
+                    }
+                    let mut sum = [0.0, 0.0];
+                    for &it in list {
+                        let g = jf[(it / 4) as usize][(it % 4) as usize];
+                        sum[0] += g[0];
+                        sum[1] += g[1];
+                    }
+                    f[0] += sum[0];
+                    f[1] += sum[1];
+                }
+            });
+        let mut broken = 0;
+        for (d, b) in parts {
+            self.ledger.dissipated += d;
+            broken += b;
+        }
+        if broken > 0 {
+            self.joints_broken += broken as u64;
+            self.model.refresh_fracture();
+            self.travel = f64::INFINITY;
+        }
+    }
+
     /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
     pub fn detect(&mut self) {
         let m = &self.model;
+        let same_body = m
+            .fracture
+            .as_ref()
+            .map(|fr| move |a: u32, b: u32| fr.same_body_contact(a, b));
         let found = broad::detect(
             &m.surface,
             |t| m.tri_x(t as usize),
             &m.tri_body,
             &self.kinematic,
             self.buffer,
+            same_body.as_ref(),
         );
         let old = std::mem::take(&mut self.pairs);
         let mut pairs = Vec::with_capacity(found.len());

@@ -1,7 +1,10 @@
 //! The critical time step of the current model (theory §5.2): the smallest of the element limit
 //! $h_{min}/c_p$ (reduced for viscous damping by $\sqrt{1+ξ^2}-ξ$) over the free bodies'
 //! triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
-//! stage's inertial mass scaling.
+//! stage's inertial mass scaling. With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
+//! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
+//! lies on at most two joints, which doubles its stiffness: see
+//! [`crate::fracture::joint_critical_dt`]).
 
 use super::Solver;
 use crate::fem::timestep as ts;
@@ -11,13 +14,15 @@ use crate::geom;
 pub struct Critical {
     pub element: f64,
     pub contact: f64,
+    /// Joint limit (infinite without joints).
+    pub joint: f64,
     /// Triangle that sets the element limit.
     pub element_tri: Option<u32>,
 }
 
 impl Critical {
     pub fn min(&self) -> f64 {
-        self.element.min(self.contact)
+        self.element.min(self.contact).min(self.joint)
     }
 }
 
@@ -26,8 +31,24 @@ pub fn critical(s: &Solver) -> Critical {
     let mut c = Critical {
         element: f64::INFINITY,
         contact: f64::INFINITY,
+        joint: f64::INFINITY,
         element_tri: None,
     };
+    if let Some(fr) = &m.fracture {
+        for (j, n) in fr.nodes.iter().enumerate() {
+            if fr.state[j].broken || s.kinematic[fr.body[j] as usize] {
+                continue;
+            }
+            let mass = n
+                .iter()
+                .map(|&i| m.mass[i as usize])
+                .fold(f64::INFINITY, f64::min);
+            let h = geom::norm(geom::sub(m.x[n[1] as usize], m.x[n[0] as usize]));
+            let dt = crate::fracture::joint_critical_dt(h, mass, fr.law.penalty)
+                / std::f64::consts::SQRT_2;
+            c.joint = c.joint.min(dt);
+        }
+    }
     for &t in &s.active_tris {
         let t = t as usize;
         let mat = &m.materials[m.tri_mat[t] as usize];
