@@ -224,10 +224,22 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
     let mut solver = crate::run::solver_for(&case, &scene);
     let height = case.sample.as_ref().map_or(0.0, |s| s.height);
     let first = timestep::critical(&solver);
-    println!(
-        "critical time step: element {:.3e} s, contact {:.3e} s (all bodies free; each stage below uses its own motions)",
-        first.element, first.contact
-    );
+    if solver.model.fracture.is_some() {
+        println!(
+            "fracture: {} joints; split nodes: {}",
+            solver.model.joints(),
+            solver.model.x.len()
+        );
+        println!(
+            "critical time step: element {:.3e} s, contact {:.3e} s, joint {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact, first.joint
+        );
+    } else {
+        println!(
+            "critical time step: element {:.3e} s, contact {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact
+        );
+    }
     for st in &case.stages {
         solver.set_motion(crate::run::stage::stage_motion(&solver, st));
         solver.set_mass_scale(st.mass_scaling);

@@ -4,5 +4,6 @@ mod util;
 
 mod bad_input;
 mod compress;
+mod fracture;
 mod generate;
 mod solver;

@@ -324,3 +324,6 @@ impl Fracture {
         (0..area.len()).filter(|&r| root[r]).map(|r| area[r]).collect()
     }
 }
+
+#[cfg(test)]
+mod tests;

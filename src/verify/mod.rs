@@ -5,6 +5,7 @@
 //! the element size or the time step, the problem is run on a sequence of refinements. The table
 //! goes to the terminal and to `verify.csv`; any failure gives a non-zero exit code.
 
+pub mod brazilian;
 mod contact;
 mod elastic;
 mod joint;
@@ -90,6 +91,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(contact::collision(quick));
     rows.extend(contact::penetration());
     rows.extend(joint::single_joint());
+    rows.extend(brazilian::brazilian(quick));
     rows
 }
 
