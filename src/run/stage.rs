@@ -443,6 +443,10 @@ pub fn continue_stage(
         "contact_pairs": s.pairs.len(),
         "detections": s.detections,
     });
+    if let Some(fr) = &s.model.fracture {
+        v["phase_seconds"]["joint"] = json!(phase(t.joint, timers0.joint));
+        v["joints_broken"] = json!(fr.broken_count());
+    }
     if let Some((scale, _)) = st.growth {
         return Err(checks::located(
             s,

@@ -1,16 +1,24 @@
-//! Brazilian disc (issue 5 §6): a disc of diameter D = 50 mm, meshed at a sequence of element
-//! sizes, with joints on every interior edge, compressed between two rigid platens (the bottom
-//! one fixed, the top one moving down at a slow constant speed). The peak platen force P (N per
-//! m of thickness) gives the splitting tensile strength $σ_t = 2P/(πD)$, which must match
-//! `fracture.tensile_strength` within 10 % on the finest mesh. The rows show the error and the
-//! run time of every mesh (the mesh-convergence sequence); a further row checks that the disc
-//! splits along the loaded diameter (most broken joints lie within D/8 of the vertical axis).
+//! Brazilian disc (issue 5 §6): a disc of diameter D = 50 mm with joints on every interior edge,
+//! compressed between two rigid platens (the bottom one fixed, the top one moving down at
+//! 0.05 m/s). The peak platen force P (N per m of thickness) gives the splitting tensile strength
+//! $σ_t = 2P/(πD)$, which must match `fracture.tensile_strength` (5 MPa) within 10 % on the finest
+//! mesh. The rows show the error and the run time of every mesh (the convergence sequence D/8 …
+//! D/24); a further row checks that the disc splits along the loaded diameter (most broken
+//! joints lie within D/8 of the vertical axis).
 //!
-//! Loading: platen speed 0.05 m/s, i.e. the peak comes after about 1 ms, ≈ 60 P-wave transits of
-//! the disc — quasi-static without mass scaling or local damping (the check at 0.025 m/s gives
-//! the same peak within a few per cent; see the README). The disc's polygon has flats of width
-//! D/10 at the two loaded ends (as the flattened Brazilian test): a single vertex against a flat
-//! platen would crush locally long before the disc splits.
+//! * **Mesh**: symmetric about the loaded diameter, with a straight line of edges along it (the
+//!   left half meshed by the mesher, and its mirror image; [`aligned_mesh`]). On the plain
+//!   Delaunay mesh of the whole disc (one row of the full suite) the crack has to zig-zag over
+//!   edges up to ~30° off the axis, which the Brazilian stress state (σ_y = −3σ_x at the centre)
+//!   presses shut, and 2P/(πD) comes out 25–30 % above f_t (a known mesh-orientation bias of
+//!   joint-element fracture).
+//! * **Loading**: 0.05 m/s, the peak after ~1.5 ms, ≈ 90 P-wave transits of the disc:
+//!   quasi-static without mass scaling or local damping (0.025 m/s gives the same peak within
+//!   a few per cent; README).
+//! * **Peak**: of the platen force averaged over [`WINDOW`] steps; breaking joints cause contact
+//!   transients a few steps long (the unaveraged peak is printed by `examples/brazilian_disc.rs`).
+//! * **Outline**: flats of width D/10 at the loaded ends (the flattened Brazilian test): a single
+//!   vertex against a flat platen would crush locally long before the disc splits.
 
 use super::elastic::row;
 use super::{auto_dt, settings, Row};
@@ -27,7 +35,6 @@ pub const WINDOW: usize = 200;
 
 /// The disc case as TOML: `h` the element size (m), `v` the top platen's speed (m/s).
 pub fn case_text(h: f64, v: f64) -> String {
-    let cohesion: f64 = std::env::var("FDEM_BD_C").ok().and_then(|c| c.parse().ok()).unwrap_or(20e6);
     let (pts, yc) = outline();
     let poly: Vec<String> = pts
         .iter()
@@ -37,7 +44,7 @@ pub fn case_text(h: f64, v: f64) -> String {
         "[run]\nname = \"brazilian-disc\"\n\
          [materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson = 0.2\ndamping = 4078.0\n\
          [contact]\nfriction_angle = 30.0\nnormal_penalty = 200e9\ntangential_penalty = 100e9\n\
-         [fracture]\ntensile_strength = {FT:e}\ncohesion = {cohesion:e}\ninternal_friction_angle = 30.0\n\
+         [fracture]\ntensile_strength = {FT:e}\ncohesion = 20e6\ninternal_friction_angle = 30.0\n\
          fracture_energy_i = 10.0\nfracture_energy_ii = 50.0\n\
          [[body]]\nname = \"disc\"\npolygon = [{}]\nelement_size = {h:e}\n\
          [[body]]\nname = \"bottom\"\npolygon = [[-0.03, {b0:e}], [0.03, {b0:e}], [0.03, {b1:e}], [-0.03, {b1:e}]]\nmotion = \"fixed\"\nelement_size = 0.01\n\
@@ -138,8 +145,8 @@ pub struct Disc {
     pub solver: Solver,
 }
 
-/// Runs the disc test until the force has dropped to a third of its peak (the disc split) or the
-/// platen has travelled 1 % of D.
+/// Runs the disc test until the averaged force has dropped to a third of its peak (the disc
+/// split), the platen has travelled 30 % beyond the peak's travel, or 1 % of D.
 pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
     let case = crate::case::from_text("verify.toml", &case_text(h, v)).expect("disc case is valid");
     let mut scene = crate::scene::build(&case).expect("disc scene builds");
@@ -181,7 +188,9 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
             peak = mean;
             at = s.time * v;
         }
-        if peak > 0.0 && mean < peak / 3.0 && s.joints_broken > 0 {
+        // past the peak: split (the force fell to a third) or clearly softening (travel 30 %
+        // beyond the peak's)
+        if s.joints_broken > 0 && (mean < peak / 3.0 || s.time * v > 1.3 * at) {
             break;
         }
     }
