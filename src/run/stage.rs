@@ -289,6 +289,9 @@ pub fn continue_stage(
     // packing (settle) uses the surface-aware potential: its deep overlaps find no valleys
     s.surface_potential = matches!(stage.kind, StageKind::Settle { .. });
     s.friction = stage.friction;
+    // packing (inflation of the shrunken sample, with deep transient overlaps) is a procedure, not
+    // a load: joints hold there; particles break only in compress and dynamic stages
+    s.joint_breakage = !matches!(stage.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
     let mut ended_by = "max_steps";
     ctx.progress.start_stage(&stage.name, stage.max_steps);
     loop {
@@ -419,6 +422,7 @@ pub fn continue_stage(
     s.set_mass_scale(1.0);
     s.surface_potential = false;
     s.friction = true;
+    s.joint_breakage = true;
     let wall = st.wall_before + wall0.elapsed().as_secs_f64();
     let tris = s.active_tris.len() as f64;
     let t = s.timers;

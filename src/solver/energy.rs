@@ -25,7 +25,7 @@ pub fn kinetic(s: &Solver) -> f64 {
 /// ([`crate::fracture::joint_energy`]; their fracture energy is in `dissipated`).
 pub fn strain(s: &Solver) -> f64 {
     let m = &s.model;
-    let Some(fr) = m.fracture.as_ref() else {
+    let (Some(fr), Some(law)) = (m.fracture.as_ref(), s.joint_law()) else {
         return elements(s);
     };
     let joints: f64 = fr.nodes
@@ -35,7 +35,7 @@ pub fn strain(s: &Solver) -> f64 {
             .filter(|((_, st), &b)| !st.broken && !s.kinematic[b as usize])
             .map(|((n, st), _)| {
                 let xs = n.map(|i| m.x[i as usize]);
-                crate::fracture::joint_energy(&xs, &fr.law, st)
+                crate::fracture::joint_energy(&xs, &law, st)
             })
             .sum();
     joints + elements(s)

@@ -141,6 +141,9 @@ pub struct Solver {
     /// Joints broken so far by the solver (for the progress of a run; the joint states hold the
     /// truth).
     pub joints_broken: u64,
+    /// Joints soften and break (true), or hold elastically with the initial stiffness p/h and
+    /// no damage (false: the packing stages).
+    pub joint_breakage: bool,
 }
 
 impl Solver {
@@ -186,6 +189,7 @@ impl Solver {
             pair_out: Vec::new(),
             joint_f: Vec::new(),
             joints_broken: 0,
+            joint_breakage: true,
         };
         s.body_diameter = s
             .model
@@ -242,6 +246,7 @@ impl Solver {
             pair_out: self.pair_out.clone(),
             joint_f: Vec::new(),
             joints_broken: self.joints_broken,
+            joint_breakage: self.joint_breakage,
         }
     }
 
@@ -355,6 +360,18 @@ impl Solver {
         self.gather = items;
         self.motion = motion;
         self.travel = f64::INFINITY;
+    }
+
+    /// The joint law in force: the case's, or, while breakage is off, the same penalty with
+    /// strengths so high that the joints stay on their initial linear branch (σ = (p/h)·o).
+    pub fn joint_law(&self) -> Option<crate::fracture::JointLaw> {
+        let fr = self.model.fracture.as_ref()?;
+        let mut law = fr.law;
+        if !self.joint_breakage {
+            law.ft = 1e30;
+            law.cohesion = 1e30;
+        }
+        Some(law)
     }
 
     /// Zeroes the velocity of every free node; the kinetic energy removed counts as dissipated.

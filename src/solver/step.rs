@@ -147,6 +147,9 @@ impl Solver {
     /// Fracture energy goes to `dissipated`. A joint that breaks opens the contact surface
     /// (its faces become boundary edges) and forces a detection in this step.
     fn joint_forces(&mut self) {
+        let Some(law) = self.joint_law() else {
+            return;
+        };
         let Some(fr) = self.model.fracture.as_mut() else {
             return;
         };
@@ -154,7 +157,6 @@ impl Solver {
         let kin = &self.kinematic;
         let nj = fr.nodes.len();
         self.joint_f.resize(nj, [[0.0; 2]; 4]);
-        let law = fr.law;
         let (nodes, body) = (&fr.nodes, &fr.body);
         // per chunk: (dissipated, number newly broken)
         let parts: Vec<(f64, u32)> = fr
