@@ -29,7 +29,10 @@ fn block(extra: &str) -> String {
 fn intact_jointed_block_is_as_stiff_as_the_continuous_one() {
     let d = Dir::new();
     d.write("plain.toml", &block(""));
-    d.write("j10.toml", &block("\n[fracture]\ntensile_strength = 1e9\ncohesion = 1e9\n"));
+    d.write(
+        "j10.toml",
+        &block("\n[fracture]\ntensile_strength = 1e9\ncohesion = 1e9\n"),
+    );
     d.write(
         "j200.toml",
         &block("\n[fracture]\ntensile_strength = 1e9\ncohesion = 1e9\njoint_penalty = 4e12\n"),
@@ -48,7 +51,10 @@ fn intact_jointed_block_is_as_stiff_as_the_continuous_one() {
     }
     assert!((m[1] / m[0] - 1.0).abs() < 0.25, "moduli {m:?}");
     assert!((m[2] / m[0] - 1.0).abs() < 0.03, "moduli {m:?}");
-    assert!(m[1] < m[2] && m[2] <= m[0] * 1.001, "joint compliance only softens: {m:?}");
+    assert!(
+        m[1] < m[2] && m[2] <= m[0] * 1.001,
+        "joint compliance only softens: {m:?}"
+    );
 }
 
 /// The Brazilian disc case, coarse and loaded fast so that it splits within a few thousand steps.
@@ -63,7 +69,10 @@ fn fast_disc() -> String {
         .replace("velocity = [0.0, -5e-2]", "velocity = [0.0, -1.0]")
         .replace("duration = 2.0e-3", "duration = 1.5e-4")
         .replace("frame_every = 2.0e-4", "frame_every = 5.0e-5")
-        .replace("energy_every = 1000", "energy_every = 200\ncheckpoint_every = 1000");
+        .replace(
+            "energy_every = 1000",
+            "energy_every = 200\ncheckpoint_every = 1000",
+        );
     // coarser mesh: element_size of the disc
     let i = text.find("name = \"disc\"").unwrap();
     let j = i + text[i..].find("element_size = ").unwrap();
@@ -84,7 +93,15 @@ fn a_disc_breaks_identically_for_one_and_two_threads_and_after_resume() {
     let d = Dir::new();
     d.write("disc.toml", &fast_disc());
     for (out, t) in [("t1", "1"), ("t2", "2")] {
-        let o = d.fdem(&["run", "disc.toml", "--quiet", "--output", out, "--threads", t]);
+        let o = d.fdem(&[
+            "run",
+            "disc.toml",
+            "--quiet",
+            "--output",
+            out,
+            "--threads",
+            t,
+        ]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     }
     let s = summary(&d, "t1");
@@ -99,12 +116,20 @@ fn a_disc_breaks_identically_for_one_and_two_threads_and_after_resume() {
     assert_eq!(sum, broken);
     assert_eq!(s["joints"], fr["joints"]);
     let g = &fr["gradation"];
-    assert_eq!(g["d"].as_array().unwrap().len(), g["passing_after"].as_array().unwrap().len());
+    assert_eq!(
+        g["d"].as_array().unwrap().len(),
+        g["passing_after"].as_array().unwrap().len()
+    );
     let files = files_of(&d, "t1");
-    assert!(files.iter().any(|f| f.contains("_joints_000001.vtu")), "{files:?}");
-    let vtu = std::fs::read_to_string(d.path().join("t1/frames/brazilian-disc_000001.vtu")).unwrap();
+    assert!(
+        files.iter().any(|f| f.contains("_joints_000001.vtu")),
+        "{files:?}"
+    );
+    let vtu =
+        std::fs::read_to_string(d.path().join("t1/frames/brazilian-disc_000001.vtu")).unwrap();
     assert!(vtu.contains("Name=\"broken\""));
-    let jv = std::fs::read_to_string(d.path().join("t1/frames/brazilian-disc_joints_000001.vtu")).unwrap();
+    let jv = std::fs::read_to_string(d.path().join("t1/frames/brazilian-disc_joints_000001.vtu"))
+        .unwrap();
     assert!(jv.contains("Name=\"damage\""));
     assert_eq!(files, files_of(&d, "t2"));
     for f in &files {
@@ -133,7 +158,17 @@ fn a_disc_breaks_identically_for_one_and_two_threads_and_after_resume() {
 fn without_fracture_there_are_no_joints() {
     let d = Dir::new();
     d.write("plain.toml", &block(""));
-    let o = d.fdem(&["run", "plain.toml", "--quiet", "--output", "p", "--set", "stage.load.until_strain=0.00002", "--set", "output.frame_every=0"]);
+    let o = d.fdem(&[
+        "run",
+        "plain.toml",
+        "--quiet",
+        "--output",
+        "p",
+        "--set",
+        "stage.load.until_strain=0.00002",
+        "--set",
+        "output.frame_every=0",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = summary(&d, "p");
     assert_eq!(s["joints"], 0);

@@ -396,13 +396,11 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
 
     // [output]
     let ro = raw.output.unwrap_or_default();
-    let fields = ro
-        .fields
-        .unwrap_or_else(|| {
-            // `broken` only means something with [fracture]: then it is in the default set
-            let n = if fracture.is_some() { 6 } else { 5 };
-            FIELDS[..n].iter().map(|s| s.to_string()).collect()
-        });
+    let fields = ro.fields.unwrap_or_else(|| {
+        // `broken` only means something with [fracture]: then it is in the default set
+        let n = if fracture.is_some() { 6 } else { 5 };
+        FIELDS[..n].iter().map(|s| s.to_string()).collect()
+    });
     for f in &fields {
         if !FIELDS.contains(&f.as_str()) {
             return Err(c.err(

@@ -8,8 +8,8 @@
 pub mod joint;
 pub mod network;
 
-pub use network::Fracture;
 pub use joint::{
-    joint_critical_dt, joint_energy, joint_forces, softening_integral, softening_z, FailureMode, JointLaw,
-    JointOutcome, JointState, Z_INTEGRAL,
+    joint_critical_dt, joint_energy, joint_forces, softening_integral, softening_z, FailureMode,
+    JointLaw, JointOutcome, JointState, Z_INTEGRAL,
 };
+pub use network::Fracture;

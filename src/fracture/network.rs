@@ -308,7 +308,8 @@ impl Fracture {
     /// Areas of the fragments of the breakable bodies (one entry per fragment, in order of
     /// their label), from the triangles' reference areas `a0`.
     pub fn fragment_areas(&self, tri_body: &[u32], a0: &[f64]) -> Vec<f64> {
-        let mut breakable = vec![false; tri_body.iter().map(|&b| b as usize + 1).max().unwrap_or(0)];
+        let mut breakable =
+            vec![false; tri_body.iter().map(|&b| b as usize + 1).max().unwrap_or(0)];
         for &b in &self.breakable {
             breakable[b as usize] = true;
         }
@@ -321,7 +322,10 @@ impl Fracture {
                 root[r] = true;
             }
         }
-        (0..area.len()).filter(|&r| root[r]).map(|r| area[r]).collect()
+        (0..area.len())
+            .filter(|&r| root[r])
+            .map(|r| area[r])
+            .collect()
     }
 }
 

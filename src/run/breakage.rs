@@ -21,7 +21,10 @@ fn passing(d: &[f64], sieves: &[f64]) -> Vec<f64> {
     sieves
         .iter()
         .map(|&s| {
-            let fine = d.chunks(2).filter(|p| p[0] <= s).fold(0.0, |acc, p| acc + p[1]);
+            let fine = d
+                .chunks(2)
+                .filter(|p| p[0] <= s)
+                .fold(0.0, |acc, p| acc + p[1]);
             if total > 0.0 {
                 100.0 * fine / total
             } else {
@@ -51,7 +54,10 @@ pub fn summary(s: &Solver) -> Option<Value> {
         .flat_map(|a| [diameter(a), a])
         .collect();
     let dmax = before.chunks(2).map(|p| p[0]).fold(0.0, f64::max);
-    let sieves: Vec<f64> = (0..16).map(|k| dmax * 0.5f64.powf(k as f64 / 2.0)).rev().collect();
+    let sieves: Vec<f64> = (0..16)
+        .map(|k| dmax * 0.5f64.powf(k as f64 / 2.0))
+        .rev()
+        .collect();
     let (pb, pa) = (passing(&before, &sieves), passing(&after, &sieves));
     let above: f64 = pb.iter().map(|p| 100.0 - p).sum();
     let between: f64 = pa.iter().zip(&pb).map(|(a, b)| a - b).sum();

@@ -189,7 +189,16 @@ impl Records {
         let frames: Vec<(f64, String)> = self
             .frames
             .iter()
-            .map(|(t, f)| (*t, f.replacen(&format!("frames/{}_", self.name), &format!("frames/{}_joints_", self.name), 1)))
+            .map(|(t, f)| {
+                (
+                    *t,
+                    f.replacen(
+                        &format!("frames/{}_", self.name),
+                        &format!("frames/{}_joints_", self.name),
+                        1,
+                    ),
+                )
+            })
             .collect();
         vtu::write_pvd(&self.dir.join(format!("{}_joints.pvd", self.name)), &frames)
     }

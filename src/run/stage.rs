@@ -291,7 +291,10 @@ pub fn continue_stage(
     s.friction = stage.friction;
     // packing (inflation of the shrunken sample, with deep transient overlaps) is a procedure, not
     // a load: joints hold there; particles break only in compress and dynamic stages
-    s.joint_breakage = !matches!(stage.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
+    s.joint_breakage = !matches!(
+        stage.kind,
+        StageKind::Settle { .. } | StageKind::Relax { .. }
+    );
     let mut ended_by = "max_steps";
     ctx.progress.start_stage(&stage.name, stage.max_steps);
     loop {

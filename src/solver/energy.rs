@@ -28,16 +28,17 @@ pub fn strain(s: &Solver) -> f64 {
     let (Some(fr), Some(law)) = (m.fracture.as_ref(), s.joint_law()) else {
         return elements(s);
     };
-    let joints: f64 = fr.nodes
-            .iter()
-            .zip(&fr.state)
-            .zip(&fr.body)
-            .filter(|((_, st), &b)| !st.broken && !s.kinematic[b as usize])
-            .map(|((n, st), _)| {
-                let xs = n.map(|i| m.x[i as usize]);
-                crate::fracture::joint_energy(&xs, &law, st)
-            })
-            .sum();
+    let joints: f64 = fr
+        .nodes
+        .iter()
+        .zip(&fr.state)
+        .zip(&fr.body)
+        .filter(|((_, st), &b)| !st.broken && !s.kinematic[b as usize])
+        .map(|((n, st), _)| {
+            let xs = n.map(|i| m.x[i as usize]);
+            crate::fracture::joint_energy(&xs, &law, st)
+        })
+        .sum();
     joints + elements(s)
 }
 

@@ -10,7 +10,7 @@
 //!   left half meshed by the mesher, and its mirror image; [`aligned_mesh`]). On the plain
 //!   Delaunay mesh of the whole disc (one row of the full suite) the crack has to zig-zag over
 //!   edges up to ~30° off the axis, which the Brazilian stress state (σ_y = −3σ_x at the centre)
-//!   presses shut, and 2P/(πD) comes out 25–30 % above f_t (a known mesh-orientation bias of
+//!   presses shut, and 2P/(πD) comes out about 14 % above f_t at D/16 (a known mesh-orientation bias of
 //!   joint-element fracture).
 //! * **Loading**: 0.05 m/s, the peak after ~1.5 ms, ≈ 90 P-wave transits of the disc:
 //!   quasi-static without mass scaling or local damping (0.025 m/s gives the same peak within
@@ -124,7 +124,11 @@ pub fn aligned_mesh(h: f64) -> crate::mesh::TriMesh {
         tris.push([map[t[0] as usize], map[t[2] as usize], map[t[1] as usize]]);
     }
     // nodes used by the left half keep their ids, so map[i] == i on the axis
-    debug_assert!(left.nodes.iter().enumerate().all(|(i, p)| p[0] != 0.0 || map[i] == i as u32));
+    debug_assert!(left
+        .nodes
+        .iter()
+        .enumerate()
+        .all(|(i, p)| p[0] != 0.0 || map[i] == i as u32));
     crate::mesh::TriMesh { nodes, tris }
 }
 
@@ -174,7 +178,7 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
         raw_peak = raw_peak.max(fy);
         ring[(s.step_count as usize) % WINDOW] = fy;
         let mean = ring.iter().sum::<f64>() / WINDOW as f64;
-        if debug && s.step_count % 1000 == 0 {
+        if debug && s.step_count.is_multiple_of(1000) {
             eprintln!(
                 "step {} travel {:.3e} fy {:.4e} mean {:.4e} broken {}",
                 s.step_count,

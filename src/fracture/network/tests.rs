@@ -51,7 +51,11 @@ fn every_interior_edge_gets_one_joint_and_masses_are_kept() {
                 continue;
             }
             seen[j as usize] += 1;
-            assert_eq!(m.surface_edges[t] & (1 << k), 0, "a joint on a boundary edge");
+            assert_eq!(
+                m.surface_edges[t] & (1 << k),
+                0,
+                "a joint on a boundary edge"
+            );
         }
     }
     assert!(seen.iter().all(|&c| c == 2));
@@ -63,12 +67,21 @@ fn every_interior_edge_gets_one_joint_and_masses_are_kept() {
         assert_eq!(m.x[n[1] as usize], m.x[n[2] as usize]);
         let centroid = |t: u32| {
             let x = m.tri_x(t as usize);
-            [(x[0][0] + x[1][0] + x[2][0]) / 3.0, (x[0][1] + x[1][1] + x[2][1]) / 3.0]
+            [
+                (x[0][0] + x[1][0] + x[2][0]) / 3.0,
+                (x[0][1] + x[1][1] + x[2][1]) / 3.0,
+            ]
         };
         let (a, b) = (fr.tris[j][0], fr.tris[j][1]);
         let (p0, p1) = (m.x[n[0] as usize], m.x[n[1] as usize]);
-        assert!(cross(p0, p1, centroid(a)) < 0.0, "A must lie right of i0 -> i1");
-        assert!(cross(p0, p1, centroid(b)) > 0.0, "B must lie left of i0 -> i1");
+        assert!(
+            cross(p0, p1, centroid(a)) < 0.0,
+            "A must lie right of i0 -> i1"
+        );
+        assert!(
+            cross(p0, p1, centroid(b)) > 0.0,
+            "B must lie left of i0 -> i1"
+        );
         // the joint's nodes are corners of its two triangles
         for (s, t) in [a, b].iter().enumerate() {
             let tri = m.tri[*t as usize];
@@ -113,7 +126,10 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
     )
     .unwrap();
     let scene = crate::scene::build(&case).unwrap();
-    let mut s = Solver::new(Model::from_scene(&case, &scene), crate::run::contact_law(&case));
+    let mut s = Solver::new(
+        Model::from_scene(&case, &scene),
+        crate::run::contact_law(&case),
+    );
     let dt = 0.3 * crate::solver::timestep::critical(&s).min();
     let set = StepSettings {
         dt,
@@ -155,7 +171,11 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
     }
     let fr = s.model.fracture.as_ref().unwrap();
     let sigma = peak / 0.02;
-    eprintln!("bar: peak {sigma:e} Pa after {} steps, {} broken", s.step_count, fr.broken_count());
+    eprintln!(
+        "bar: peak {sigma:e} Pa after {} steps, {} broken",
+        s.step_count,
+        fr.broken_count()
+    );
     assert!(fr.broken_count() > 0);
     let frags = fr.fragment_areas(&s.model.tri_body, &s.model.a0);
     assert!(frags.len() >= 2, "{} fragments", frags.len());
