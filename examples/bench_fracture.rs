@@ -5,6 +5,7 @@
 //! the slowdown per simulated second (cost per step × steps per second of simulated time).
 //!
 //! `cargo run --release --example bench_fracture [-- PACK_STEPS TIMED_STEPS THREADS]`
+//! (joints are held intact, as in the packing stages, so every joint-step is a full kernel call)
 
 use fdem::solver::StepSettings;
 use std::path::Path;
@@ -32,6 +33,9 @@ fn main() {
         let case = fdem::case::from_text(path.to_str().unwrap(), &t).expect("case");
         let scene = fdem::scene::build(&case).expect("scene");
         let mut s = fdem::run::solver_for(&case, &scene);
+        // the packing stages hold the joints (as `fdem run` does): every joint stays intact and
+        // costs a full kernel call in the timed steps (broken joints are skipped)
+        s.joint_breakage = false;
         s.set_motion(fdem::run::stage::stage_motion(&s, &case.stages[0]));
         let crit = fdem::solver::timestep::critical(&s);
         let dt = case.solver.safety * crit.min();
