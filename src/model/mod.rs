@@ -4,7 +4,9 @@
 //! continuous mesh with shared nodes. Lumped masses: each triangle gives ρA₀/3 to each of its
 //! nodes (theory §1.3). Only triangles with an edge on their body's boundary can touch another
 //! body ([`Model::surface`]); pairs inside one body and pairs of two kinematic bodies are never
-//! formed.
+//! formed — except, with `[fracture]`, between triangles of one breakable body that a broken joint
+//! has separated ([`crate::fracture::Fracture::same_body_contact`]). Breakable bodies are split
+//! into separate triangles (three nodes each) joined by joints ([`crate::fracture::network`]).
 
 use crate::case::{Case, Motion};
 use crate::fem::{element, Lame};
