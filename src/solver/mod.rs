@@ -2,8 +2,10 @@
 //!
 //! ```text
 //! contact detection when the accumulated travel exceeds the buffer
+//! → joint forces (only with `[fracture]`; broken joints open the contact surface and force a
+//!   detection)
 //! → internal forces (CST, free bodies only) beside contact forces (both orderings, friction)
-//! → per node: gather of both, integrate (central difference; prescribed velocities for
+//! → per node: gather of all three, integrate (central difference; prescribed velocities for
 //!   kinematic bodies)
 //! ```
 //!
@@ -56,11 +58,13 @@ pub struct Timers {
     pub detection: Duration,
     pub contact: Duration,
     pub integration: Duration,
+    /// Joint forces and breakage bookkeeping (zero without `[fracture]`).
+    pub joint: Duration,
 }
 
 impl Timers {
     pub fn total(&self) -> Duration {
-        self.element + self.detection + self.contact + self.integration
+        self.element + self.detection + self.contact + self.integration + self.joint
     }
 }
 
@@ -140,6 +144,13 @@ pub struct Solver {
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_out: Vec<step::PairResult>,
     pub(crate) pair_chunks: Vec<step::PairChunk>,
+    pub(crate) joint_f: Vec<[Vec2; 4]>,
+    /// Joints broken so far by the solver (for the progress of a run; the joint states hold the
+    /// truth).
+    pub joints_broken: u64,
+    /// Joints soften and break (true), or hold elastically with the initial stiffness p/h and
+    /// no damage (false: the packing stages).
+    pub joint_breakage: bool,
 }
 
 impl Solver {
@@ -184,6 +195,9 @@ impl Solver {
             elem_p: Vec::new(),
             pair_out: Vec::new(),
             pair_chunks: Vec::new(),
+            joint_f: Vec::new(),
+            joints_broken: 0,
+            joint_breakage: true,
         };
         s.body_diameter = s
             .model
@@ -239,6 +253,9 @@ impl Solver {
             elem_p: Vec::new(),
             pair_out: self.pair_out.clone(),
             pair_chunks: Vec::new(),
+            joint_f: Vec::new(),
+            joints_broken: self.joints_broken,
+            joint_breakage: self.joint_breakage,
         }
     }
 
@@ -352,6 +369,18 @@ impl Solver {
         self.gather = items;
         self.motion = motion;
         self.travel = f64::INFINITY;
+    }
+
+    /// The joint law in force: the case's, or, while breakage is off, the same penalty with
+    /// strengths so high that the joints stay on their initial linear branch (σ = (p/h)·o).
+    pub fn joint_law(&self) -> Option<crate::fracture::JointLaw> {
+        let fr = self.model.fracture.as_ref()?;
+        let mut law = fr.law;
+        if !self.joint_breakage {
+            law.ft = 1e30;
+            law.cohesion = 1e30;
+        }
+        Some(law)
     }
 
     /// Zeroes the velocity of every free node; the kinetic energy removed counts as dissipated.

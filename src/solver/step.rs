@@ -32,6 +32,7 @@ use std::time::{Duration, Instant};
 const ELEM_CHUNK: usize = 512;
 const PAIR_CHUNK: usize = 256;
 const NODE_CHUNK: usize = 512;
+const JOINT_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
 #[derive(Debug, Clone, Copy, Default)]
@@ -82,6 +83,10 @@ impl Solver {
     /// Advances the model by one step. Errors are left in `self.inverted` (checked by the caller).
     pub fn step(&mut self, s: &StepSettings) {
         let t0 = Instant::now();
+        if self.model.fracture.is_some() {
+            self.joint_forces(); // a joint that breaks forces the detection below
+        }
+        let tj = Instant::now();
         if self.travel >= self.buffer {
             self.detect();
         }
@@ -118,7 +123,8 @@ impl Solver {
         let [e1, c1] = split(t2 - t1, [elem_busy, pair_busy]);
         let [e2, c2, i2] = split(t3 - t2 - measuring, node_busy);
         self.timers.element += e1 + e2;
-        self.timers.detection += t1 - t0;
+        self.timers.joint += tj - t0;
+        self.timers.detection += t1 - tj;
         self.timers.contact += c1 + c2;
         self.timers.integration += i2 + measuring;
         self.time += s.dt;
@@ -207,14 +213,77 @@ impl Solver {
         self.ledger.dissipated += contact;
     }
 
+    /// Joint forces (theory §4), in fixed chunks of joints, each joint writing its own four nodal
+    /// forces into `joint_f`; the node pass gathers them node by node in a fixed order, after the
+    /// element forces and before the contact forces.
+    /// Fracture energy goes to `dissipated`. A joint that breaks opens the contact surface
+    /// (its faces become boundary edges) and forces a detection in this step.
+    fn joint_forces(&mut self) {
+        let Some(law) = self.joint_law() else {
+            return;
+        };
+        let Some(fr) = self.model.fracture.as_mut() else {
+            return;
+        };
+        let x = &self.model.x;
+        let kin = &self.kinematic;
+        let nj = fr.nodes.len();
+        self.joint_f.resize(nj, [[0.0; 2]; 4]);
+        let (nodes, body) = (&fr.nodes, &fr.body);
+        // per chunk: (dissipated, number newly broken)
+        let parts: Vec<(f64, u32)> = fr
+            .state
+            .par_chunks_mut(JOINT_CHUNK)
+            .zip(self.joint_f.par_chunks_mut(JOINT_CHUNK))
+            .enumerate()
+            .map(|(c, (sts, fs))| {
+                let mut acc = (0.0, 0u32);
+                for (k, (st, f)) in sts.iter_mut().zip(fs.iter_mut()).enumerate() {
+                    *f = [[0.0; 2]; 4];
+                    let j = c * JOINT_CHUNK + k;
+                    if st.broken || kin[body[j] as usize] {
+                        continue;
+                    }
+                    let n = nodes[j];
+                    let xs = [
+                        x[n[0] as usize],
+                        x[n[1] as usize],
+                        x[n[2] as usize],
+                        x[n[3] as usize],
+                    ];
+                    let out = crate::fracture::joint_forces(&xs, &law, st, f);
+                    acc.0 += out.dissipated;
+                    acc.1 += out.newly_broken as u32;
+                }
+                acc
+            })
+            .collect();
+        let mut broken = 0;
+        for (d, b) in parts {
+            self.ledger.dissipated += d;
+            broken += b;
+        }
+        if broken > 0 {
+            self.joints_broken += broken as u64;
+            self.model.refresh_fracture();
+            self.travel = f64::INFINITY;
+        }
+    }
+
+    /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
     pub fn detect(&mut self) {
         let m = &self.model;
+        let same_body = m
+            .fracture
+            .as_ref()
+            .map(|fr| move |a: u32, b: u32| fr.same_body_contact(a, b));
         let found = broad::detect(
             &m.surface,
             |t| m.tri_x(t as usize),
             &m.tri_body,
             &self.kinematic,
             self.buffer,
+            same_body.as_ref(),
         );
         let old = std::mem::take(&mut self.pairs);
         let mut pairs = Vec::with_capacity(found.len());
@@ -249,6 +318,11 @@ impl Solver {
         let mass = &m.mass;
         let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
         let pcs = &self.pair_chunks;
+        let joints = m
+            .fracture
+            .as_ref()
+            .map(|fr| (&fr.gather_ptr[..], &fr.gather[..]));
+        let jf = &self.joint_f;
         let track = s.track_energy && pending.is_some();
         let elem_p = &self.elem_p;
         // the viscous dissipation is one serial sum in element order: run it beside the nodes
@@ -270,6 +344,16 @@ impl Solver {
                                 let g = ef[(it / 3) as usize][(it % 3) as usize];
                                 sum[0] += g[0];
                                 sum[1] += g[1];
+                            }
+                            if let Some((jptr, jitems)) = joints {
+                                let mut js = [0.0, 0.0];
+                                for &it in &jitems[jptr[n] as usize..jptr[n + 1] as usize] {
+                                    let g = jf[(it / 4) as usize][(it % 4) as usize];
+                                    js[0] += g[0];
+                                    js[1] += g[1];
+                                }
+                                sum[0] += js[0];
+                                sum[1] += js[1];
                             }
                             *f = sum;
                         }
