@@ -3,7 +3,14 @@
 use fdem::fracture::{joint_forces, JointLaw, JointState};
 use std::time::Instant;
 fn main() {
-    let law = JointLaw { ft: 5e6, cohesion: 20e6, mu_i: 0.577, gi: 10.0, gii: 50.0, penalty: 2e11 };
+    let law = JointLaw {
+        ft: 5e6,
+        cohesion: 20e6,
+        mu_i: 0.577,
+        gi: 10.0,
+        gii: 50.0,
+        penalty: 2e11,
+    };
     let n = 10_000_000u64;
     let mut acc = 0.0;
     let t0 = Instant::now();

@@ -720,14 +720,12 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         },
         local_damping: c.range(
             &k("local_damping"),
-            s.local_damping.unwrap_or(
-                match kind {
-                    // packing: light damping lets the particles rearrange (README, decisions)
-                    StageKind::Settle { .. } => 0.1,
-                    StageKind::Relax { .. } => 0.7,
-                    _ => 0.0,
-                },
-            ),
+            s.local_damping.unwrap_or(match kind {
+                // packing: light damping lets the particles rearrange (README, decisions)
+                StageKind::Settle { .. } => 0.1,
+                StageKind::Relax { .. } => 0.7,
+                _ => 0.0,
+            }),
             0.0,
             1.0,
             true,
