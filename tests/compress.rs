@@ -18,16 +18,33 @@ fn assert_csv_close(got: &str, want: &str, rel: f64, floor: f64) {
     }
 }
 
-fn block_case(d: &Dir) {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/configs/block_confined.toml"
-    ))
-    .unwrap();
+/// Copies a config into `d` (as `name`) with its output folder redirected to `out`.
+fn config_case(d: &Dir, config: &str, name: &str, output: &str) {
+    let path = format!("{}/configs/{config}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
     d.write(
-        "block.toml",
-        &text.replace("output = \"../out/block_confined\"", "output = \"out\""),
+        name,
+        &text.replace(&format!("output = \"{output}\""), "output = \"out\""),
     );
+}
+
+fn block_case(d: &Dir) {
+    config_case(
+        d,
+        "block_confined.toml",
+        "block.toml",
+        "../out/block_confined",
+    );
+}
+
+/// Runs `case` in `d` on `threads` and compares its stress_strain.csv with the golden file.
+fn assert_matches_golden(d: &Dir, case: &str, threads: &str, golden: &str) {
+    let o = d.fdem(&["run", case, "--quiet", "--threads", threads]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let got = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
+    let path = format!("{}/tests/data/{golden}", env!("CARGO_MANIFEST_DIR"));
+    let want = std::fs::read_to_string(path).unwrap();
+    assert_csv_close(&got, &want, 1e-9, 1e-3);
 }
 
 /// A solid block filling a frictionless box: constrained modulus λ + 2μ within 3 %, K0 = ν/(1−ν)
@@ -63,15 +80,7 @@ fn solid_block_in_a_box_gives_the_constrained_modulus_and_k0() {
 fn block_stress_strain_matches_golden_file() {
     let d = Dir::new();
     block_case(&d);
-    let o = d.fdem(&["run", "block.toml", "--quiet", "--threads", "1"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let got = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
-    let want = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/block_confined_stress_strain.csv"
-    ))
-    .unwrap();
-    assert_csv_close(&got, &want, 1e-9, 1e-3);
+    assert_matches_golden(&d, "block.toml", "1", "block_confined_stress_strain.csv");
 }
 
 /// Regression on a granular sample: the tiny case (52 particles, 448 triangles) settled,
@@ -81,24 +90,13 @@ fn block_stress_strain_matches_golden_file() {
 #[test]
 fn tiny_granular_stress_strain_matches_golden_file() {
     let d = Dir::new();
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/configs/tiny_granular.toml"
-    ))
-    .unwrap();
-    d.write(
+    config_case(
+        &d,
+        "tiny_granular.toml",
         "tiny.toml",
-        &text.replace("output = \"../out/tiny-granular\"", "output = \"out\""),
+        "../out/tiny-granular",
     );
-    let o = d.fdem(&["run", "tiny.toml", "--quiet", "--threads", "2"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let got = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
-    let want = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/data/tiny_granular_stress_strain.csv"
-    ))
-    .unwrap();
-    assert_csv_close(&got, &want, 1e-9, 1e-3);
+    assert_matches_golden(&d, "tiny.toml", "2", "tiny_granular_stress_strain.csv");
 }
 
 /// Ctrl-C (simulated after a fixed step by the FDEM_INTERRUPT_AT_STEP test hook) flushes the
