@@ -323,8 +323,8 @@ pub fn continue_stage(
             set.dt = st.dt * next; // the critical step scales with the element size
             st.growth = if next >= 1.0 { None } else { Some((next, k)) };
             if st.growth.is_none() {
-                // full size: displacements count from here; the packing comes to rest under
-                // the relax stage's heavier damping while the last overlaps are pushed apart
+                // full size: displacements count from here; from rest, the packing is damped
+                // with POST_GROWTH_DAMPING while the last overlaps are pushed apart
                 s.model.x_ref = s.model.x.clone();
                 s.reset_velocities();
                 set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING);
