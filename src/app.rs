@@ -242,7 +242,7 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
     }
     for st in &case.stages {
         solver.set_motion(crate::run::stage::stage_motion(&solver, st));
-        solver.set_mass_scale(st.mass_scaling);
+        let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
         let dt = crate::run::stage::time_step(&case, &solver, st)?;
         let tris = solver.active_tris.len();
         let steps = match st.kind {
@@ -259,7 +259,7 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             "stage {} ({}): time step {dt:.3e} s{}, {} {} steps, {:.3e} s simulated, about {} on one core",
             st.name,
             st.kind.word(),
-            if st.mass_scaling > 1.0 { format!(" (mass scaling {})", st.mass_scaling) } else { String::new() },
+            inertia_note(st.mass_scaling, selective),
             if bound { "at most" } else { "about" },
             steps,
             steps as f64 * dt,
@@ -268,6 +268,27 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
     }
     println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// How `check` names a stage's mass scaling.
+fn inertia_note(kappa: f64, selective: Option<crate::solver::inertia::Selective>) -> String {
+    let mut parts = Vec::new();
+    if kappa > 1.0 {
+        parts.push(format!("mass scaling {kappa}"));
+    }
+    if let Some(sel) = selective {
+        parts.push(format!(
+            "selective mass scaling at quantile {}: {} triangles heavier, +{:.2} % mass",
+            sel.quantile,
+            sel.triangles,
+            100.0 * sel.added_mass_fraction
+        ));
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", parts.join("; "))
+    }
 }
 
 fn human(s: f64) -> String {

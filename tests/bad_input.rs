@@ -245,6 +245,46 @@ fn bad_stage_settings() {
 }
 
 #[test]
+fn mass_scaling_settings_are_checked() {
+    let stage = |kind: &str, line: &str| {
+        let duration = if kind == "dynamic" {
+            "duration = 0.001\n"
+        } else {
+            ""
+        };
+        format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"s\"\nkind = \"{kind}\"\n{duration}{line}\n")
+    };
+    rejects(
+        &stage("compress", "selective_mass_scaling = 0.7"),
+        &[],
+        &["stage.s.selective_mass_scaling", "[0, 0.5]"],
+    );
+    rejects(
+        &stage("settle", "selective_mass_scaling = -0.1"),
+        &[],
+        &["stage.s.selective_mass_scaling", "[0, 0.5]"],
+    );
+    rejects(
+        &stage("dynamic", "selective_mass_scaling = 0.05"),
+        &[],
+        &[
+            "stage.s.selective_mass_scaling",
+            "only settle, relax and compress",
+        ],
+    );
+    rejects(
+        &stage("compress", "mass_scaling = 0.5"),
+        &[],
+        &["stage.s.mass_scaling", ">= 1"],
+    );
+    rejects(
+        &stage("dynamic", "mass_scaling = 4.0"),
+        &[],
+        &["stage.s.mass_scaling", "only settle, relax and compress"],
+    );
+}
+
+#[test]
 fn unwritable_output_folder() {
     let d = Dir::new();
     d.write("blocker", "a file, not a folder");

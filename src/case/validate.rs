@@ -718,6 +718,21 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
             }
             kappa
         },
+        selective_mass_scaling: {
+            let q = c.range(
+                &k("selective_mass_scaling"),
+                s.selective_mass_scaling.unwrap_or(0.0),
+                0.0,
+                0.5,
+                true,
+                true,
+                "selective mass scaling (the quantile of the triangles' time-step limits that sets the step)",
+            )?;
+            if q > 0.0 && matches!(kind, StageKind::Dynamic { .. }) {
+                return Err(c.err(&k("selective_mass_scaling"), "mass scaling changes the dynamics: only settle, relax and compress stages take it"));
+            }
+            q
+        },
         local_damping: c.range(
             &k("local_damping"),
             s.local_damping.unwrap_or(match kind {

@@ -45,6 +45,10 @@ pub struct SolverState {
     joints: Option<Vec<([f64; 3], bool, u8)>>,
     #[serde(default)]
     joints_broken: u64,
+    /// Selective mass scaling in force: the triangles' density factors and the nodal masses
+    /// gravity acts on; absent when the stage has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    selective: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 fn mode_code(m: Option<FailureMode>) -> u8 {
@@ -94,6 +98,10 @@ impl SolverState {
                     .collect()
             }),
             joints_broken: s.joints_broken,
+            selective: s
+                .weight_mass
+                .as_ref()
+                .map(|w| (s.tri_mass_factor.clone(), w.clone())),
         }
     }
 
@@ -125,6 +133,10 @@ impl SolverState {
         s.platen_travel = self.platen_travel;
         s.mass_scale = self.mass_scale;
         s.joints_broken = self.joints_broken;
+        (s.tri_mass_factor, s.weight_mass) = match self.selective {
+            Some((f, w)) => (f, Some(w)),
+            None => (Vec::new(), None),
+        };
         if let (Some(fr), Some(js)) = (s.model.fracture.as_mut(), self.joints) {
             for (st, (damage, broken, mode)) in fr.state.iter_mut().zip(js) {
                 st.damage = damage;

@@ -143,6 +143,9 @@ pub struct StageState {
     pub curve: Vec<(f64, f64)>,
     /// Wall seconds spent on this stage before a resume.
     pub wall_before: f64,
+    /// What selective mass scaling did, if the stage asked for it.
+    #[serde(default)]
+    pub selective: Option<crate::solver::inertia::Selective>,
 }
 
 /// Runs one stage; returns its summary entry.
@@ -175,7 +178,7 @@ pub fn begin_stage(
 ) -> Result<StageState, Failure> {
     let case = ctx.case;
     s.set_motion(stage_motion(s, stage));
-    s.set_mass_scale(stage.mass_scaling);
+    let selective = s.set_inertia(stage.mass_scaling, stage.selective_mass_scaling);
     let dt = time_step(case, s, stage)?;
     let idx = |s: &Solver, n: &str| s.model.body_index(n);
     let mut platen = None;
@@ -237,6 +240,7 @@ pub fn begin_stage(
         last_stress: (0.0, 0.0, 0.0),
         curve: Vec::new(),
         wall_before: 0.0,
+        selective,
     };
     if platen.is_some() {
         st.last_stress = record_stress(s, &mut st, ctx);
@@ -435,7 +439,7 @@ pub fn continue_stage(
         st.last_stress = record_stress(s, &mut st, ctx);
     }
     ctx.progress.finish();
-    s.set_mass_scale(1.0);
+    s.set_inertia(1.0, 0.0);
     s.surface_potential = false;
     s.friction = true;
     s.joint_breakage = true;
@@ -454,6 +458,7 @@ pub fn continue_stage(
         "element_steps_per_second": if wall > 0.0 { tris * steps as f64 / wall } else { 0.0 },
         "ended_by": ended_by,
         "mass_scaling": stage.mass_scaling,
+        "selective_mass_scaling": st.selective,
         "phase_seconds": {
             "element": phase(t.element, timers0.element),
             "detection": phase(t.detection, timers0.detection),

@@ -19,6 +19,7 @@
 //! results are byte-identical for any thread count.
 
 pub mod energy;
+pub mod inertia;
 pub mod step;
 pub mod timestep;
 
@@ -133,6 +134,11 @@ pub struct Solver {
     /// Inertial mass scaling κ of the current stage: nodal masses are κ × the true ones, gravity
     /// is applied as g/κ so that weights stay true (see [`Solver::set_mass_scale`]).
     pub mass_scale: f64,
+    /// Selective mass scaling of the current stage ([`inertia`]): each triangle's density factor
+    /// (empty: none) and the nodal masses that gravity acts on (κ × the true ones; `None` while
+    /// they equal `model.mass`).
+    pub tri_mass_factor: Vec<f64>,
+    pub weight_mass: Option<Vec<f64>>,
     /// Each body's diameter (largest extent of its initial mesh), for relative overlaps.
     pub body_diameter: Vec<f64>,
     /// Node → (active element × 3 + local node) lists (CSR), for the deterministic parallel
@@ -186,6 +192,8 @@ impl Solver {
             inverted: None,
             platen_travel: 0.0,
             mass_scale: 1.0,
+            tri_mass_factor: Vec::new(),
+            weight_mass: None,
             surface_potential: false,
             friction: true,
             body_diameter: Vec::new(),
@@ -244,6 +252,8 @@ impl Solver {
             inverted: None,
             platen_travel: self.platen_travel,
             mass_scale: self.mass_scale,
+            tri_mass_factor: self.tri_mass_factor.clone(),
+            weight_mass: self.weight_mass.clone(),
             surface_potential: self.surface_potential,
             friction: self.friction,
             body_diameter: self.body_diameter.clone(),
@@ -257,17 +267,6 @@ impl Solver {
             joints_broken: self.joints_broken,
             joint_breakage: self.joint_breakage,
         }
-    }
-
-    /// Sets the inertial mass scaling κ: every nodal mass becomes κ × its true value. Quasi-static
-    /// stages use it to lengthen the critical time step by √κ; the caller passes gravity as g/κ so
-    /// that weights stay true. Kinetic energy is then that of the scaled inertia.
-    pub fn set_mass_scale(&mut self, kappa: f64) {
-        let r = kappa / self.mass_scale;
-        for m in &mut self.model.mass {
-            *m *= r;
-        }
-        self.mass_scale = kappa;
     }
 
     /// Moves every node of a body (and its reference) rigidly by `d`.
@@ -290,6 +289,7 @@ impl Solver {
             return;
         };
         let m = &mut self.model;
+        let weight = &mut self.weight_mass;
         let mut radius: f64 = 0.0;
         for (i, &b) in inf.bodies.iter().enumerate() {
             let info = &m.bodies[b as usize];
@@ -298,10 +298,11 @@ impl Solver {
                 inf.centres[i]
             } else {
                 let (mut cx, mut cy, mut mt) = (0.0, 0.0, 0.0);
+                let w = weight.as_deref().unwrap_or(&m.mass);
                 for n in nodes.clone() {
-                    cx += m.mass[n] * m.x[n][0];
-                    cy += m.mass[n] * m.x[n][1];
-                    mt += m.mass[n];
+                    cx += w[n] * m.x[n][0];
+                    cy += w[n] * m.x[n][1];
+                    mt += w[n];
                 }
                 [cx / mt, cy / mt]
             };
@@ -314,6 +315,9 @@ impl Solver {
                 x[0] = c[0] + k * (x[0] - c[0]);
                 x[1] = c[1] + k * (x[1] - c[1]);
                 m.mass[n] *= k * k;
+                if let Some(w) = weight.as_mut() {
+                    w[n] *= k * k;
+                }
             }
             for t in info.tris.start as usize..info.tris.end as usize {
                 for e in m.inv_x0[t].iter_mut() {

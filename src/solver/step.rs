@@ -316,6 +316,8 @@ impl Solver {
         let kin = &self.kinematic;
         let body = &m.node_body;
         let mass = &m.mass;
+        // gravity acts on the true masses (× κ) when selective scaling has changed `mass`
+        let weight: &[f64] = self.weight_mass.as_deref().unwrap_or(mass);
         let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
         let pcs = &self.pair_chunks;
         let joints = m
@@ -366,7 +368,7 @@ impl Solver {
                         }
                         let t2 = Instant::now();
                         let sums = integrate_chunk(
-                            base, xs, vs, fs, kin, body, mass, dt, g, alpha, measure,
+                            base, xs, vs, fs, kin, body, mass, weight, dt, g, alpha, measure,
                         );
                         let t3 = Instant::now();
                         (sums, [t1 - t0, t2 - t1, t3 - t2])
@@ -527,7 +529,8 @@ impl PairChunk {
 }
 
 /// Central difference update of one node chunk (nodes `base..`); per chunk sums of
-/// (work, max v², kinetic energy, locally damped energy).
+/// (work, max v², kinetic energy, locally damped energy). `mass` is the inertia, `weight` the
+/// mass gravity acts on.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn integrate_chunk(
@@ -538,6 +541,7 @@ fn integrate_chunk(
     kin: &[bool],
     body: &[u32],
     mass: &[f64],
+    weight: &[f64],
     dt: f64,
     g: Vec2,
     alpha: f64,
@@ -553,7 +557,7 @@ fn integrate_chunk(
             let im = 1.0 / mass[n];
             let old = *v;
             // unbalanced force, and its local damping per component
-            let fu = [f[0] + mass[n] * g[0], f[1] + mass[n] * g[1]];
+            let fu = [f[0] + weight[n] * g[0], f[1] + weight[n] * g[1]];
             let mut fd = [0.0; 2];
             if alpha > 0.0 {
                 for j in 0..2 {
@@ -564,7 +568,7 @@ fn integrate_chunk(
             }
             v[0] += dt * (fu[0] + fd[0]) * im;
             v[1] += dt * (fu[1] + fd[1]) * im;
-            acc[0] += mass[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
+            acc[0] += weight[n] * (g[0] * v[0] + g[1] * v[1]) * dt;
             acc[3] -= (fd[0] * v[0] + fd[1] * v[1]) * dt;
             if measure {
                 let (ax, ay) = (0.5 * (old[0] + v[0]), 0.5 * (old[1] + v[1]));

@@ -1,7 +1,7 @@
 //! The critical time step of the current model (theory §5.2): the smallest of the element limit
 //! $h_{min}/c_p$ (reduced for viscous damping by $\sqrt{1+ξ^2}-ξ$) over the free bodies'
 //! triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
-//! stage's inertial mass scaling. With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
+//! stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
 //! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
 //! lies on at most two joints, which doubles its stiffness: see
 //! [`crate::fracture::joint_critical_dt`]).
@@ -50,24 +50,30 @@ pub fn critical(s: &Solver) -> Critical {
         }
     }
     for &t in &s.active_tris {
-        let t = t as usize;
-        let mat = &m.materials[m.tri_mat[t] as usize];
-        let x = m.tri_x(t);
-        let h = geom::min_altitude(x[0], x[1], x[2]);
-        let xi = ts::damping_ratio(mat.eta, h, mat.young, mat.density * s.mass_scale);
-        let dt = ts::element_critical_dt(&x, mat.lame, mat.density * s.mass_scale)
-            * ts::damped_factor(xi);
-        if dt < c.element {
-            c.element = dt;
-            c.element_tri = Some(t as u32);
+        let (element, contact) = triangle_limits(s, t as usize);
+        if element < c.element {
+            c.element = element;
+            c.element_tri = Some(t);
         }
-        if m.surface_edges[t] != 0 {
-            c.contact = c.contact.min(ts::contact_critical_dt(
-                h,
-                mat.density * s.mass_scale,
-                s.law.pn,
-            ));
-        }
+        c.contact = c.contact.min(contact);
     }
     c
+}
+
+/// A triangle's element limit (damped) and contact limit (infinite off the surface), with the
+/// stage's uniform mass scaling and the triangle's selective density factor.
+pub fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
+    let m = &s.model;
+    let mat = &m.materials[m.tri_mat[t] as usize];
+    let rho = mat.density * s.mass_scale * s.tri_mass_factor.get(t).copied().unwrap_or(1.0);
+    let x = m.tri_x(t);
+    let h = geom::min_altitude(x[0], x[1], x[2]);
+    let xi = ts::damping_ratio(mat.eta, h, mat.young, rho);
+    let element = ts::element_critical_dt(&x, mat.lame, rho) * ts::damped_factor(xi);
+    let contact = if m.surface_edges[t] != 0 {
+        ts::contact_critical_dt(h, rho, s.law.pn)
+    } else {
+        f64::INFINITY
+    };
+    (element, contact)
 }
