@@ -162,6 +162,70 @@ fn interrupt_and_resume_give_identical_outputs() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
+/// Resuming in the middle of a compress stage with uniform and selective mass scaling (and
+/// selective scaling in settle and relax before it) restores the scaled masses and the weights
+/// exactly: byte-identical outputs.
+#[test]
+fn resume_with_mass_scaling_gives_identical_outputs() {
+    let d = Dir::new();
+    config_case(
+        &d,
+        "tiny_granular.toml",
+        "tiny.toml",
+        "../out/tiny-granular",
+    );
+    let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
+    let text = text
+        .replace(
+            "max_steps = 40000\n",
+            "max_steps = 40000\nselective_mass_scaling = 0.05\n",
+        )
+        .replace(
+            "max_steps = 20000\n",
+            "max_steps = 20000\nselective_mass_scaling = 0.05\n",
+        )
+        .replace(
+            "mass_scaling = 16.0\n",
+            "mass_scaling = 16.0\nselective_mass_scaling = 0.05\n",
+        )
+        .replace(
+            "energy_every = 0\n",
+            "energy_every = 500\ncheckpoint_every = 5000\n",
+        );
+    assert_eq!(text.matches("selective_mass_scaling").count(), 3);
+    d.write("tiny.toml", &text);
+    let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
+    assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("full/summary.json")).unwrap())
+            .unwrap();
+    let stages = s["stages"].as_array().unwrap();
+    for st in stages {
+        let sel = &st["selective_mass_scaling"];
+        assert!(sel["triangles"].as_u64().unwrap() > 0, "{st}");
+        assert!(sel["added_mass_fraction"].as_f64().unwrap() < 0.02, "{st}");
+    }
+    // interrupt a third of the way into the compress stage
+    let start: u64 = stages[..2]
+        .iter()
+        .map(|st| st["steps"].as_u64().unwrap())
+        .sum();
+    let at = start + stages[2]["steps"].as_u64().unwrap() / 3;
+    let cut = d.fdem_env(
+        &["run", "tiny.toml", "--quiet", "--output", "cut"],
+        "FDEM_INTERRUPT_AT_STEP",
+        &at.to_string(),
+    );
+    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
+    let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
+    for f in ["stress_strain.csv", "energy.csv"] {
+        let a = std::fs::read(d.path().join("full").join(f)).unwrap();
+        let b = std::fs::read(d.path().join("cut").join(f)).unwrap();
+        assert!(a == b, "{f} differs after resume");
+    }
+}
+
 /// The whole pipeline on a small generated sample: files and columns of the contract, overlap
 /// after settling under 1 % of the solid area, and stress_strain.csv identical for 1 and 2 threads.
 #[test]

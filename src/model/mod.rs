@@ -62,6 +62,10 @@ pub struct Model {
     pub surface: Vec<u32>,
     /// Bit k set: local edge k (nodes k, k+1) lies on the boundary.
     pub surface_edges: Vec<u8>,
+    /// The triangle has a node on its body's outline that none of its own boundary edges
+    /// touches (a fan apex on a coarse polygon mesh, or a thin wall meshed across its thickness;
+    /// from the initial mesh): see [`Model::potential_mask`].
+    pub apex_on_outline: Vec<bool>,
     // ---- bodies and materials
     pub bodies: Vec<BodyInfo>,
     pub materials: Vec<MaterialParams>,
@@ -134,6 +138,7 @@ impl Model {
             tri_mat: Vec::with_capacity(nt),
             surface: Vec::new(),
             surface_edges: vec![0; nt],
+            apex_on_outline: vec![false; nt],
             bodies: Vec::with_capacity(scene.bodies.len()),
             materials,
             fracture: None,
@@ -167,8 +172,23 @@ impl Model {
                 m.tri_mat.push(b.material as u16);
             }
             // the split mesh keeps each triangle's corner order, so the edges are the same
-            for (ti, k) in b.mesh.boundary_edges() {
+            let edges = b.mesh.boundary_edges();
+            for &(ti, k) in &edges {
                 m.surface_edges[(t0 + ti) as usize] |= 1 << k;
+            }
+            let mut on_outline = vec![false; b.mesh.nodes.len()];
+            for &(ti, k) in &edges {
+                let tri = b.mesh.tris[ti as usize];
+                on_outline[tri[k as usize] as usize] = true;
+                on_outline[tri[(k as usize + 1) % 3] as usize] = true;
+            }
+            for (ti, tri) in b.mesh.tris.iter().enumerate() {
+                let t = t0 as usize + ti;
+                let mask = m.surface_edges[t];
+                // nodes on this triangle's own boundary edges (bit k: nodes k and k + 1)
+                let own = |j: usize| mask & (1 << j) != 0 || mask & (1 << ((j + 2) % 3)) != 0;
+                m.apex_on_outline[t] =
+                    mask != 0 && (0..3).any(|j| !own(j) && on_outline[tri[j] as usize]);
             }
             if let (Some(fr), Some(sp)) = (fracture.as_mut(), &splits[bi]) {
                 fr.add_body(bi as u32, n0, t0, sp);
@@ -208,6 +228,22 @@ impl Model {
         }
     }
 
+    /// The boundary-edge mask the surface-aware potential of the packing stages uses for
+    /// triangle `t` ([`crate::contact::pair_forces_masked`]): its boundary edges, so that the
+    /// potential vanishes on the body's outline only, or all three edges (Munjiza's own
+    /// potential) when a node off those edges lies on the outline: the masked potential would
+    /// be largest right there, on the surface, and a particle touching that corner would meet
+    /// a jump of the full triangle's height in the potential (huge forces, and the overlap depth
+    /// of the whole triangle).
+    #[inline]
+    pub fn potential_mask(&self, t: usize) -> u8 {
+        if self.apex_on_outline[t] {
+            0b111
+        } else {
+            self.surface_edges[t]
+        }
+    }
+
     pub fn tri_x(&self, t: usize) -> [Vec2; 3] {
         let n = self.tri[t];
         [
@@ -228,3 +264,6 @@ impl Model {
         self.bodies.iter().position(|b| b.name == name)
     }
 }
+
+#[cfg(test)]
+mod tests;

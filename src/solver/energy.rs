@@ -66,9 +66,9 @@ pub fn contact(s: &Solver) -> f64 {
             if s.surface_potential {
                 potential::pair_energy_masked(
                     &m.tri_x(a),
-                    m.surface_edges[a],
+                    m.potential_mask(a),
                     &m.tri_x(b),
-                    m.surface_edges[b],
+                    m.potential_mask(b),
                     s.law.pn,
                 )
             } else {

@@ -450,10 +450,10 @@ fn pair_kernel(
     r.out = if surface {
         potential::pair_forces_masked(
             &m.tri_x(a),
-            m.surface_edges[a],
+            m.potential_mask(a),
             &m.tri_v(a),
             &m.tri_x(b),
-            m.surface_edges[b],
+            m.potential_mask(b),
             &m.tri_v(b),
             law,
             dt,
