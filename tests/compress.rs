@@ -162,6 +162,41 @@ fn interrupt_and_resume_give_identical_outputs() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
+/// The packing potential vanishes at outline corners: the tiny granular case settles at 2.5× its
+/// time step (safety 0.5) without a deep overlap (before the corner fix a particle touching a
+/// fan apex of a coarse mesh was kicked at tens of m/s and the depth check failed at safety 0.4).
+#[test]
+fn settle_is_robust_at_a_long_time_step() {
+    let d = Dir::new();
+    config_case(
+        &d,
+        "tiny_granular.toml",
+        "tiny.toml",
+        "../out/tiny-granular",
+    );
+    let o = d.fdem(&[
+        "run",
+        "tiny.toml",
+        "--quiet",
+        "--set",
+        "solver.safety=0.5",
+        "--set",
+        "solver.check_every=100",
+        "--set",
+        "stage.load.until_strain=0.001",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("out/summary.json")).unwrap())
+            .unwrap();
+    let settle = &s["stages"][0];
+    assert_eq!(settle["ended_by"], "criterion", "{settle}");
+    assert!(
+        settle["max_relative_overlap"].as_f64().unwrap() < 0.005,
+        "{settle}"
+    );
+}
+
 /// Resuming in the middle of a compress stage with uniform and selective mass scaling (and
 /// selective scaling in settle and relax before it) restores the scaled masses and the weights
 /// exactly: byte-identical outputs.
