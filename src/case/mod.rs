@@ -208,7 +208,8 @@ pub struct Stage {
     /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ, gravity keeps the true weight, the
     /// time step grows by √κ. For quasi-static stages only; check its effect (README).
     pub mass_scaling: f64,
-    /// Selective mass scaling q in [0, 0.5] (default 0 = none): the time step is set by the
+    /// Selective mass scaling q in [0, 0.5] (default 0.05 for settle and relax, 0 = none
+    /// otherwise): the time step is set by the
     /// triangle at quantile q of the triangles' limits, and those below it get just the extra
     /// density that makes them stable at it (weights stay true). Quasi-static stages only.
     pub selective_mass_scaling: f64,

@@ -7,6 +7,10 @@ use super::*;
 use crate::error::CaseError;
 use crate::geom;
 
+/// Default selective mass scaling of the settle and relax stages (a quantile of the triangles'
+/// time-step limits; see [`crate::solver::inertia`]).
+pub const DEFAULT_PACKING_SELECTIVE: f64 = 0.05;
+
 type R<T> = Result<T, CaseError>;
 
 /// Range checks that produce uniform messages.
@@ -721,7 +725,12 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         selective_mass_scaling: {
             let q = c.range(
                 &k("selective_mass_scaling"),
-                s.selective_mass_scaling.unwrap_or(0.0),
+                // packing stages end in an equilibrium that inertia does not shape: light
+                // selective scaling by default (README, decisions); measurements exact
+                s.selective_mass_scaling.unwrap_or(match kind {
+                    StageKind::Settle { .. } | StageKind::Relax { .. } => DEFAULT_PACKING_SELECTIVE,
+                    _ => 0.0,
+                }),
                 0.0,
                 0.5,
                 true,
