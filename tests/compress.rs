@@ -37,6 +37,25 @@ fn block_case(d: &Dir) {
     );
 }
 
+fn tiny_case(d: &Dir) {
+    config_case(d, "tiny_granular.toml", "tiny.toml", "../out/tiny-granular");
+}
+
+/// The run's summary.json in output folder `out` of `d`.
+fn summary(d: &Dir, out: &str) -> serde_json::Value {
+    let path = d.path().join(out).join("summary.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The files `names` are byte-identical in output folders `a` and `b` of `d`.
+fn assert_same_files(d: &Dir, a: &str, b: &str, names: &[&str]) {
+    for f in names {
+        let x = std::fs::read(d.path().join(a).join(f)).unwrap();
+        let y = std::fs::read(d.path().join(b).join(f)).unwrap();
+        assert!(x == y, "{f} differs after resume");
+    }
+}
+
 /// Runs `case` in `d` on `threads` and compares its stress_strain.csv with the golden file.
 fn assert_matches_golden(d: &Dir, case: &str, threads: &str, golden: &str) {
     let o = d.fdem(&["run", case, "--quiet", "--threads", threads]);
@@ -55,9 +74,7 @@ fn solid_block_in_a_box_gives_the_constrained_modulus_and_k0() {
     block_case(&d);
     let o = d.fdem(&["run", "block.toml", "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("out/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d, "out");
     let (e, nu) = (20e9f64, 0.2f64);
     let m_exact = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
     let m = s["constrained_modulus"].as_f64().unwrap();
@@ -90,12 +107,7 @@ fn block_stress_strain_matches_golden_file() {
 #[test]
 fn tiny_granular_stress_strain_matches_golden_file() {
     let d = Dir::new();
-    config_case(
-        &d,
-        "tiny_granular.toml",
-        "tiny.toml",
-        "../out/tiny-granular",
-    );
+    tiny_case(&d);
     assert_matches_golden(&d, "tiny.toml", "2", "tiny_granular_stress_strain.csv");
 }
 
@@ -134,18 +146,19 @@ fn interrupt_and_resume_give_identical_outputs() {
         "--resume",
     ]);
     assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
-    for f in [
-        "stress_strain.csv",
-        "energy.csv",
-        "bodies.csv",
-        "block-confined.pvd",
-        "frames/block-confined_000003.vtu",
-        "frames/block-confined_000008.vtu",
-    ] {
-        let a = std::fs::read(d.path().join("full").join(f)).unwrap();
-        let b = std::fs::read(d.path().join("cut").join(f)).unwrap();
-        assert!(a == b, "{f} differs after resume");
-    }
+    assert_same_files(
+        &d,
+        "full",
+        "cut",
+        &[
+            "stress_strain.csv",
+            "energy.csv",
+            "bodies.csv",
+            "block-confined.pvd",
+            "frames/block-confined_000003.vtu",
+            "frames/block-confined_000008.vtu",
+        ],
+    );
     // resuming another case is refused
     d.write(
         "other.toml",
@@ -168,12 +181,7 @@ fn interrupt_and_resume_give_identical_outputs() {
 #[test]
 fn settle_is_robust_at_a_long_time_step() {
     let d = Dir::new();
-    config_case(
-        &d,
-        "tiny_granular.toml",
-        "tiny.toml",
-        "../out/tiny-granular",
-    );
+    tiny_case(&d);
     let o = d.fdem(&[
         "run",
         "tiny.toml",
@@ -186,9 +194,7 @@ fn settle_is_robust_at_a_long_time_step() {
         "stage.load.until_strain=0.001",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("out/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d, "out");
     let settle = &s["stages"][0];
     assert_eq!(settle["ended_by"], "criterion", "{settle}");
     assert!(
@@ -203,12 +209,7 @@ fn settle_is_robust_at_a_long_time_step() {
 #[test]
 fn resume_with_mass_scaling_gives_identical_outputs() {
     let d = Dir::new();
-    config_case(
-        &d,
-        "tiny_granular.toml",
-        "tiny.toml",
-        "../out/tiny-granular",
-    );
+    tiny_case(&d);
     let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
     let text = text
         .replace(
@@ -231,9 +232,7 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
     d.write("tiny.toml", &text);
     let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
     assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("full/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d, "full");
     let stages = s["stages"].as_array().unwrap();
     for st in stages {
         let sel = &st["selective_mass_scaling"];
@@ -254,11 +253,7 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
     assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
     let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
     assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
-    for f in ["stress_strain.csv", "energy.csv"] {
-        let a = std::fs::read(d.path().join("full").join(f)).unwrap();
-        let b = std::fs::read(d.path().join("cut").join(f)).unwrap();
-        assert!(a == b, "{f} differs after resume");
-    }
+    assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
 }
 
 /// The whole pipeline on a small generated sample: files and columns of the contract, overlap
@@ -307,9 +302,7 @@ fn small_sample_pipeline_end_to_end() {
     ] {
         assert!(d.path().join("t1").join(f).exists(), "{f} missing");
     }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("t1/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d, "t1");
     for k in [
         "fdem_version",
         "case",

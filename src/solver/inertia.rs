@@ -105,9 +105,9 @@ impl Solver {
         self.tri_mass_factor.clear();
     }
 
-    /// The stage's inertia: selective scaling off, uniform κ, then selective at quantile `q`.
+    /// The stage's inertia: uniform κ, then selective scaling at quantile `q` (replacing any
+    /// earlier one).
     pub fn set_inertia(&mut self, kappa: f64, q: f64) -> Option<Selective> {
-        self.clear_selective_mass();
         self.set_mass_scale(kappa);
         self.set_selective_mass(q)
     }
