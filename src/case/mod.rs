@@ -209,9 +209,9 @@ pub struct Stage {
     /// time step grows by √κ. For quasi-static stages only; check its effect (README).
     pub mass_scaling: f64,
     /// Selective mass scaling q in [0, 0.5] (default 0.05 for settle and relax, 0 = none
-    /// otherwise): the time step is set by the
-    /// triangle at quantile q of the triangles' limits, and those below it get just the extra
-    /// density that makes them stable at it (weights stay true). Quasi-static stages only.
+    /// otherwise): the time step is set by the triangle at quantile q of the triangles' limits,
+    /// and those below it get just the extra density that makes them stable at it (weights stay
+    /// true). Quasi-static stages only.
     pub selective_mass_scaling: f64,
     /// Coulomb friction between bodies in this stage (default: off while settling, so that the
     /// growing particles can slide into a dense packing instead of jamming in frictional arches;
