@@ -282,6 +282,16 @@ fn mass_scaling_settings_are_checked() {
         &[],
         &["stage.s.mass_scaling", "only settle, relax and compress"],
     );
+    rejects(
+        &stage("compress", "kinetic_damping = true"),
+        &[],
+        &["stage.s.kinetic_damping", "only settle and relax"],
+    );
+    rejects(
+        &stage("relax", "kinetic_damping = 1"),
+        &[],
+        &["stage.s.kinetic_damping"],
+    );
 }
 
 #[test]

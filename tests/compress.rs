@@ -256,6 +256,41 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
     assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
 }
 
+/// Resuming in the middle of a relax stage under kinetic damping (the energy of the last step and
+/// the cycle state are in the checkpoint) gives byte-identical outputs and the same resets.
+#[test]
+fn resume_in_kinetic_damping_relax_gives_identical_outputs() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
+    d.write(
+        "tiny.toml",
+        &text.replace(
+            "energy_every = 0\n",
+            "energy_every = 500\ncheckpoint_every = 5000\n",
+        ),
+    );
+    let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
+    assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    let s = summary(&d, "full");
+    let stages = s["stages"].as_array().unwrap();
+    let resets = stages[1]["kinetic_damping_resets"].as_u64().unwrap();
+    assert!(resets > 2, "{}", stages[1]);
+    let at = stages[0]["steps"].as_u64().unwrap() + stages[1]["steps"].as_u64().unwrap() / 2;
+    let cut = d.fdem_env(
+        &["run", "tiny.toml", "--quiet", "--output", "cut"],
+        "FDEM_INTERRUPT_AT_STEP",
+        &at.to_string(),
+    );
+    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
+    let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
+    assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
+    let again = summary(&d, "cut");
+    assert_eq!(again["stages"][1]["kinetic_damping_resets"], resets);
+    assert_eq!(again["stages"][1]["steps"], stages[1]["steps"]);
+}
+
 /// The whole pipeline on a small generated sample: files and columns of the contract, overlap
 /// after settling under 1 % of the solid area, and stress_strain.csv identical for 1 and 2 threads.
 #[test]

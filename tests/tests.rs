@@ -6,4 +6,5 @@ mod bad_input;
 mod compress;
 mod fracture;
 mod generate;
+mod relax;
 mod solver;

@@ -202,6 +202,10 @@ pub struct Stage {
     pub kind: StageKind,
     pub gravity: Vec2,
     pub velocity_reset_every: u64,
+    /// Kinetic damping (dynamic relaxation, theory.md §5.4): all velocities are zeroed whenever
+    /// the total kinetic energy passes a peak. Default on for relax stages, off otherwise;
+    /// settle and relax stages only.
+    pub kinetic_damping: bool,
     /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages:
     /// default 0.7 for settle and relax stages, 0 otherwise.
     pub local_damping: f64,

@@ -123,6 +123,7 @@ pub struct RawStage {
     pub kind: Option<String>,
     pub gravity: Option<Vec<f64>>,
     pub velocity_reset_every: Option<u64>,
+    pub kinetic_damping: Option<bool>,
     pub max_steps: Option<u64>,
     pub until_max_overlap: Option<f64>,
     pub inflation_steps: Option<u64>,

@@ -707,8 +707,34 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         }
         motion.push((bname, self::motion(c, &key, &m)?));
     }
+    let kinetic_damping = {
+        let on = s
+            .kinetic_damping
+            .unwrap_or(matches!(kind, StageKind::Relax { .. }));
+        if on && !matches!(kind, StageKind::Settle { .. } | StageKind::Relax { .. }) {
+            return Err(c.err(&k("kinetic_damping"), "kinetic damping stops the motion at every peak of the kinetic energy: only settle and relax stages take it"));
+        }
+        on
+    };
     Ok(Stage {
         velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        kinetic_damping,
+        local_damping: c.range(
+            &k("local_damping"),
+            s.local_damping.unwrap_or(match kind {
+                // packing: light damping lets the particles rearrange (README, decisions)
+                StageKind::Settle { .. } => 0.1,
+                // kinetic damping works best undamped: local damping overdamps the slow modes
+                // and stretches its cycles
+                StageKind::Relax { .. } if !kinetic_damping => 0.7,
+                _ => 0.0,
+            }),
+            0.0,
+            1.0,
+            true,
+            false,
+            "local damping",
+        )?,
         friction: s
             .friction
             .unwrap_or(!matches!(kind, StageKind::Settle { .. })),
@@ -742,20 +768,6 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
             }
             q
         },
-        local_damping: c.range(
-            &k("local_damping"),
-            s.local_damping.unwrap_or(match kind {
-                // packing: light damping lets the particles rearrange (README, decisions)
-                StageKind::Settle { .. } => 0.1,
-                StageKind::Relax { .. } => 0.7,
-                _ => 0.0,
-            }),
-            0.0,
-            1.0,
-            true,
-            false,
-            "local damping",
-        )?,
         max_steps: c.at_least(
             &k("max_steps"),
             s.max_steps.unwrap_or(default_max),

@@ -6,8 +6,11 @@
 //!   [`GROWTH_PAUSE_DEPTH`] of its triangles' altitude), velocities are reset every `velocity_reset_every` steps, and
 //!   the stage ends when the deepest overlap relative to its particle's diameter is below
 //!   `until_max_overlap`.
-//! * `relax` — the top platen is lifted clear of the sample; the stage ends when the kinetic
-//!   energy falls below `until_kinetic_ratio` × its peak.
+//! * `relax` — the top platen is lifted clear of the sample; by default under kinetic damping
+//!   (all velocities zeroed whenever the kinetic energy passes a peak, so that particles thrown
+//!   up by the released stresses stop instead of flying for tens of ms); the stage ends when the
+//!   peak kinetic energy of a reset-to-reset cycle (without kinetic damping: the largest of a
+//!   100-step window) falls below `until_kinetic_ratio` × the stage's peak.
 //! * `compress` — bottom, left, right fixed; the top platen is first lowered onto the sample's
 //!   highest point, then moves down at `platen_velocity` until `until_strain`.
 //! * `dynamic` — the bodies' own motions with the stage's overrides, for `duration` or
@@ -31,6 +34,9 @@ pub const GROWTH_PAUSE_DEPTH: f64 = 0.1;
 /// Settle: local damping once the particles have their full size (the light damping of the
 /// growth lets them rearrange; what is left is to push the last overlaps apart and come to rest).
 pub const POST_GROWTH_DAMPING: f64 = 0.7;
+/// Relax: steps between two looks at the kinetic energy (the stop criterion compares the largest
+/// kinetic energy of each such window with the stage's peak).
+const RELAX_WINDOW: u64 = 100;
 /// Steps between two looks at the overlap during growth.
 const GROWTH_CHECK_EVERY: u64 = 10;
 
@@ -146,6 +152,17 @@ pub struct StageState {
     /// What selective mass scaling did, if the stage asked for it.
     #[serde(default)]
     pub selective: Option<crate::solver::inertia::Selective>,
+    /// Kinetic damping: the kinetic energy after the last step, and the number of resets so far.
+    #[serde(default)]
+    pub last_ke: f64,
+    #[serde(default)]
+    pub resets: u64,
+    /// Relax: the largest kinetic energy since the stop criterion last looked, and the peak of
+    /// the kinetic-damping cycle that ended at the last step.
+    #[serde(default)]
+    pub window_ke: f64,
+    #[serde(default)]
+    pub cycle_peak: Option<f64>,
 }
 
 /// Runs one stage; returns its summary entry.
@@ -241,6 +258,10 @@ pub fn begin_stage(
         curve: Vec::new(),
         wall_before: 0.0,
         selective,
+        last_ke: 0.0,
+        resets: 0,
+        window_ke: 0.0,
+        cycle_peak: None,
     };
     if platen.is_some() {
         st.last_stress = record_stress(s, &mut st, ctx);
@@ -359,6 +380,22 @@ pub fn continue_stage(
         if stage.velocity_reset_every > 0 && st.steps.is_multiple_of(stage.velocity_reset_every) {
             s.reset_velocities();
         }
+        let relaxing = matches!(stage.kind, StageKind::Relax { .. });
+        if relaxing || stage.kinetic_damping {
+            let ke = crate::solver::energy::kinetic(s);
+            st.peak_ke = st.peak_ke.max(ke);
+            st.window_ke = st.window_ke.max(ke);
+            if stage.kinetic_damping && ke < st.last_ke {
+                // the kinetic energy passed a peak: stop everything there (theory.md §5.4); the
+                // relax criterion looks at the peaks of these cycles
+                st.cycle_peak = Some(st.last_ke);
+                s.reset_velocities();
+                st.resets += 1;
+                st.last_ke = 0.0;
+            } else {
+                st.last_ke = ke;
+            }
+        }
         if st.steps.is_multiple_of(case.solver.check_every) {
             checks::check(
                 s,
@@ -391,12 +428,19 @@ pub fn continue_stage(
             StageKind::Relax {
                 until_kinetic_ratio,
             } => {
-                let ke = crate::solver::energy::kinetic(s);
-                st.peak_ke = st.peak_ke.max(ke);
-                st.steps.is_multiple_of(100)
-                    && st.steps >= 1000
-                    && st.peak_ke > 0.0
-                    && ke < until_kinetic_ratio * st.peak_ke
+                // under kinetic damping, the peak of each reset-to-reset cycle (the energy is
+                // zero right after a reset, so a sample of it says nothing); otherwise the
+                // largest kinetic energy of each RELAX_WINDOW steps
+                let probe = if stage.kinetic_damping {
+                    st.cycle_peak.take()
+                } else if st.steps.is_multiple_of(RELAX_WINDOW) {
+                    Some(std::mem::take(&mut st.window_ke))
+                } else {
+                    None
+                };
+                probe.is_some_and(|e| {
+                    st.steps >= 1000 && st.peak_ke > 0.0 && e < until_kinetic_ratio * st.peak_ke
+                })
             }
             StageKind::Compress { until_strain, .. } => {
                 if st.steps.is_multiple_of(stage.record_every) {
@@ -468,6 +512,9 @@ pub fn continue_stage(
         "contact_pairs": s.pairs.len(),
         "detections": s.detections,
     });
+    if stage.kinetic_damping {
+        v["kinetic_damping_resets"] = json!(st.resets);
+    }
     if let Some(fr) = &s.model.fracture {
         v["phase_seconds"]["joint"] = json!(phase(t.joint, timers0.joint));
         v["joints_broken"] = json!(fr.broken_count());

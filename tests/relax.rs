@@ -1,0 +1,93 @@
+//! The relax stage's kinetic damping (dynamic relaxation, theory.md §5.4) against statics.
+
+use crate::util::{stderr, Dir};
+
+/// An elastic block dropped onto a fixed floor under gravity (100 m/s², no material damping), as
+/// it rests at the start: undamped, it oscillates about the position where the floor carries its
+/// weight. Kinetic damping stops it at the first peak of the kinetic energy, which is there.
+const BLOCK_ON_FLOOR: &str = r#"
+[run]
+name = "block-on-floor"
+output = "out"
+
+[materials.rock]
+density = 2180.0
+young = 20e9
+poisson = 0.2
+damping = 0.0
+
+[contact]
+friction_angle = 30.0
+normal_penalty = 200e9
+
+[[body]]
+name = "block"
+polygon = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]
+element_size = 0.025
+
+[[body]]
+name = "bottom"
+polygon = [[-0.02, -0.02], [0.12, -0.02], [0.12, 0.0], [-0.02, 0.0]]
+motion = "fixed"
+element_size = 0.04
+
+[[stage]]
+name = "relax"
+kind = "relax"
+gravity = [0.0, -100.0]
+max_steps = 20000
+
+[output]
+frame_every = 0
+energy_every = 0
+body_history = ["bottom"]
+"#;
+
+/// The floor's vertical force in the last row of bodies.csv, and the stage's summary.
+fn relax(d: &Dir, out: &str, sets: &[&str]) -> (f64, serde_json::Value) {
+    let mut args = vec!["run", "block.toml", "--quiet", "--output", out];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = d.fdem(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.path().join(out).join("bodies.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    let fy: f64 = last.split(',').nth(9).unwrap().parse().unwrap();
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    (fy, summary["stages"][0].clone())
+}
+
+/// Kinetic damping (the relax default) brings the block to rest where the floor carries its
+/// weight ρ·A·g = 2180 N/m within 0.1 %, and the stage ends by its criterion. Without it (and
+/// without local damping) the block is still oscillating after 20,000 steps.
+#[test]
+fn kinetic_damping_brings_a_block_to_static_equilibrium() {
+    let d = Dir::new();
+    d.write("block.toml", BLOCK_ON_FLOOR);
+    let weight = 2180.0 * 0.1 * 0.1 * 100.0;
+    let (fy, st) = relax(&d, "kd", &[]);
+    assert_eq!(st["ended_by"], "criterion", "{st}");
+    assert!(st["kinetic_damping_resets"].as_u64().unwrap() > 0, "{st}");
+    assert!(
+        (fy + weight).abs() < 1e-3 * weight,
+        "floor force {fy} N/m against the weight {weight} N/m"
+    );
+    let (fy, st) = relax(
+        &d,
+        "free",
+        &[
+            "stage.relax.kinetic_damping=false",
+            "stage.relax.local_damping=0.0",
+        ],
+    );
+    assert_eq!(st["ended_by"], "max_steps", "{st}");
+    assert!(st.get("kinetic_damping_resets").is_none(), "{st}");
+    assert!(
+        (fy + weight).abs() > 0.01 * weight,
+        "undamped, the floor force {fy} N/m should still swing about the weight {weight} N/m"
+    );
+}
