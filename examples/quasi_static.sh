@@ -14,6 +14,8 @@
 #
 #   REPLICAS=16 JOBS=2 examples/quasi_static.sh configs/small_compression.toml load 0.1 out/qs
 #
+# SET="KEY=VALUE" adds one more --set to every run (e.g. SET=stage.load.mass_scaling=1.0 to see what
+# the mass scaling changes) and SPEEDS="1" runs only some of the speed divisors (default "1 2 4").
 # Every run writes OUT_DIR/v{1,2,4}_r{k}/; runs.csv and the report go to OUT_DIR.
 set -euo pipefail
 case_file=${1:?usage: quasi_static.sh CASE.toml STAGE_NAME V [OUT_DIR]}
@@ -22,20 +24,22 @@ v=${3:?platen velocity}
 out=${4:-out/quasi_static}
 replicas=${REPLICAS:-1}
 jobs=${JOBS:-1}
+extra=${SET:-output.frame_every=0}
+speeds=${SPEEDS:-1 2 4}
 fdem=${FDEM:-fdem}
 command -v "$fdem" >/dev/null 2>&1 || fdem="$(cd "$(dirname "$0")/.." && pwd)/target/release/fdem"
 threads=$([ "$jobs" -gt 1 ] && echo 1 || echo 2)
 mkdir -p "$out"
-for f in 1 2 4; do
+for f in $speeds; do
   for ((k = 0; k < replicas; k++)); do
     echo "$f $k $(python3 -c "print(repr($v / $f * (1 + $k * 1e-6)))")"
   done
 done | xargs -P "$jobs" -L 1 bash -c '
-  d="$0/v$5_r$6"
+  d="$0/v$6_r$7"
   if [ ! -f "$d/summary.json" ]; then
-    "$1" run "$2" --set "stage.$3.platen_velocity=$7" --set output.frame_every=0 \
+    "$1" run "$2" --set "stage.$3.platen_velocity=$8" --set output.frame_every=0 --set "$5" \
       --output "$d" --threads "$4" --quiet || echo "run $d failed (exit $?)" >&2
-  fi' "$out" "$fdem" "$case_file" "$stage" "$threads"
+  fi' "$out" "$fdem" "$case_file" "$stage" "$threads" "$extra"
 python3 - "$out" "$replicas" "$v" <<'PY'
 import json, math, pathlib, statistics as stat, sys
 out, n, v = pathlib.Path(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])

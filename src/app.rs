@@ -256,10 +256,15 @@ fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         let secs = steps as f64 * tris as f64 / ASSUMED_TRIANGLE_STEPS_PER_SECOND;
         let bound = matches!(st.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
         println!(
-            "stage {} ({}): time step {dt:.3e} s{}, {} {} steps, {:.3e} s simulated, about {} on one core",
+            "stage {} ({}): time step {dt:.3e} s{}{}, {} {} steps, {:.3e} s simulated, about {} on one core",
             st.name,
             st.kind.word(),
             inertia_note(st.mass_scaling, selective),
+            if st.kinetic_damping {
+                ", kinetic damping"
+            } else {
+                ""
+            },
             if bound { "at most" } else { "about" },
             steps,
             steps as f64 * dt,
