@@ -125,9 +125,13 @@ impl Records {
             for &t in &s.active_tris {
                 let t = t as usize;
                 let mat = &m.materials[m.tri_mat[t] as usize];
-                if let Ok((sig, _)) =
-                    element::stress(&m.tri_x(t), &m.tri_v(t), &m.inv_x0[t], mat.lame, mat.eta)
-                {
+                if let Ok((sig, _)) = element::stress(
+                    &m.tri_x(t),
+                    &m.tri_v(t),
+                    &m.inv_x0[t],
+                    mat.lame,
+                    mat.eta * s.viscosity_factor(),
+                ) {
                     // compression positive
                     let (sxx, syy, sxy) = (-sig[0], -sig[1], -sig[2]);
                     st[3 * t..3 * t + 3].copy_from_slice(&[sxx, syy, sxy]);

@@ -35,6 +35,19 @@ impl Solver {
     /// (selective additions included). Quasi-static stages use it to lengthen the critical time
     /// step by √κ; the caller passes gravity as g/κ so that weights stay true. Kinetic energy is
     /// then that of the scaled inertia.
+    /// The factor √κ on the materials' viscosity η under uniform mass scaling κ.
+    ///
+    /// With masses κM, the equation of motion κM ẍ + C ẋ + K x = f in the time τ = t/√κ reads
+    /// M x'' + (C/√κ) x' + K x = f: mass scaling alone is the true-mass problem run √κ times
+    /// faster *and with √κ less damping* (every element's damping ratio η/(2h√(Eρκ)) drops by √κ).
+    /// Scaling η by √κ keeps the damping ratios, so that mass scaling is exactly a faster loading
+    /// (the platen at V under κ is the true-mass test at V√κ; gravity keeps the true weight) and
+    /// the quasi-static check on the speed covers it. On the small example, κ = 16 without it
+    /// stiffened 4 % less than the speed alone explains (README, quasi-static check).
+    pub fn viscosity_factor(&self) -> f64 {
+        self.mass_scale.sqrt()
+    }
+
     pub fn set_mass_scale(&mut self, kappa: f64) {
         let r = kappa / self.mass_scale;
         for m in &mut self.model.mass {

@@ -145,6 +145,7 @@ impl Solver {
             .resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), PairChunk::default);
         let m = &self.model;
         let track = s.track_energy;
+        let eta_f = self.viscosity_factor();
         let (active, elem_f, elem_p) = (&self.active_tris, &mut self.elem_f, &mut self.elem_p);
         let elements = || -> Vec<(Option<(u32, f64)>, Duration)> {
             active
@@ -154,7 +155,7 @@ impl Solver {
                 .with_max_len(1)
                 .map(|((ts, fs), ps)| {
                     let t0 = Instant::now();
-                    let first = element_chunk(m, track, ts, fs, ps);
+                    let first = element_chunk(m, track, ts, fs, ps, eta_f);
                     (first, t0.elapsed())
                 })
                 .collect()
@@ -399,7 +400,8 @@ impl Solver {
     }
 }
 
-/// Internal forces (and viscous power when `track`) of one chunk of active triangles; the first
+/// Internal forces (and viscous power when `track`) of one chunk of active triangles, with the
+/// materials' viscosity × `eta_f` (see [`crate::solver::Solver::viscosity_factor`]); the first
 /// inverted element, if any (its forces are zero).
 #[inline]
 fn element_chunk(
@@ -408,6 +410,7 @@ fn element_chunk(
     ts: &[u32],
     fs: &mut [[Vec2; 3]],
     ps: &mut [f64],
+    eta_f: f64,
 ) -> Option<(u32, f64)> {
     let mut first = None;
     for ((&t, f), p) in ts.iter().zip(fs.iter_mut()).zip(ps.iter_mut()) {
@@ -415,9 +418,10 @@ fn element_chunk(
         let mat = &m.materials[m.tri_mat[t] as usize];
         let (x, v) = (m.tri_x(t), m.tri_v(t));
         let r = if track {
-            element::internal_forces_power(&x, &v, &m.inv_x0[t], mat.lame, mat.eta)
+            element::internal_forces_power(&x, &v, &m.inv_x0[t], mat.lame, mat.eta * eta_f)
         } else {
-            element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta).map(|g| (g, 0.0))
+            element::internal_forces(&x, &v, &m.inv_x0[t], mat.lame, mat.eta * eta_f)
+                .map(|g| (g, 0.0))
         };
         match r {
             Ok((g, pw)) => {

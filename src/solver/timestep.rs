@@ -68,7 +68,7 @@ pub fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
     let rho = mat.density * s.mass_scale * s.tri_mass_factor.get(t).copied().unwrap_or(1.0);
     let x = m.tri_x(t);
     let h = geom::min_altitude(x[0], x[1], x[2]);
-    let xi = ts::damping_ratio(mat.eta, h, mat.young, rho);
+    let xi = ts::damping_ratio(mat.eta * s.viscosity_factor(), h, mat.young, rho);
     let element = ts::element_critical_dt(&x, mat.lame, rho) * ts::damped_factor(xi);
     let contact = if m.surface_edges[t] != 0 {
         ts::contact_critical_dt(h, rho, s.law.pn)

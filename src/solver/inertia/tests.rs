@@ -129,3 +129,50 @@ fn weights_stay_true_the_floor_carries_the_true_weight_at_rest() {
     }
     assert!(reactions[1].2 > 1.5 * reactions[0].2, "{reactions:?}");
 }
+
+/// Uniform mass scaling with the viscosity × √κ is an exact time rescaling: κ = 16 stepped at
+/// 4 Δt retraces, step for step, the true-mass motion at Δt (a damped free vibration of a
+/// stretched block), and the critical step grows by exactly √κ. Without the viscosity factor the
+/// damping ratio would drop 4× and the paths would part.
+#[test]
+fn mass_scaling_is_an_exact_time_rescaling() {
+    let run = |kappa: f64| {
+        let mut s = solver();
+        let big = s.model.bodies[0].nodes.clone();
+        for n in big {
+            let x = &mut s.model.x[n as usize];
+            *x = [0.05 + 1.002 * (x[0] - 0.05), 0.025 + 0.999 * (x[1] - 0.025)];
+        }
+        s.set_mass_scale(kappa);
+        let crit = timestep::critical(&s).min();
+        let set = StepSettings {
+            dt: 0.2 * 2.5e-7 * kappa.sqrt(),
+            gravity: [0.0, 0.0],
+            track_energy: false,
+            measure: false,
+            local_damping: 0.0,
+        };
+        let mut path = Vec::new();
+        for i in 0..3000 {
+            s.step(&set);
+            if i % 500 == 499 {
+                path.push(s.model.x.clone());
+            }
+        }
+        (path, crit)
+    };
+    let (true_path, crit1) = run(1.0);
+    let (scaled_path, crit16) = run(16.0);
+    assert!(((crit16 / crit1) - 4.0).abs() < 1e-12, "{crit16} / {crit1}");
+    let mut moved = 0.0_f64;
+    for (a, b) in true_path.iter().zip(&scaled_path) {
+        for (p, q) in a.iter().zip(b) {
+            assert!(
+                (p[0] - q[0]).abs() < 1e-15 && (p[1] - q[1]).abs() < 1e-15,
+                "{p:?} {q:?}"
+            );
+        }
+        moved = moved.max((a[0][0] - true_path[0][0][0]).abs());
+    }
+    assert!(moved > 0.0, "the block must vibrate");
+}
