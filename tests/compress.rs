@@ -256,6 +256,40 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
     assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
 }
 
+/// Mass scaling is exactly a faster loading: the tiny case compressed under κ = 16 at v/4
+/// (viscosity × 4, step × 4) retraces the true-mass test at v step for step. With √κ a power of
+/// two every product is exact, so strain, stress and lateral stress agree byte for byte and only
+/// the time runs 4× slower.
+#[test]
+fn mass_scaling_retraces_the_true_mass_test_at_a_faster_platen() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
+    assert!(text.contains("platen_velocity = 0.1\n") && text.contains("mass_scaling = 16.0\n"));
+    let run = |out: &str, set: &str| {
+        let o = d.fdem(&["run", "tiny.toml", "--quiet", "--output", out, "--set", set]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        std::fs::read_to_string(d.path().join(out).join("stress_strain.csv")).unwrap()
+    };
+    let scaled = run("scaled", "stage.load.platen_velocity=0.025");
+    let true_mass = run("true", "stage.load.mass_scaling=1.0");
+    let (a, b): (Vec<&str>, Vec<&str>) = (scaled.lines().collect(), true_mass.lines().collect());
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 20, "{scaled}");
+    let t0 = |row: &str| row.split(',').nth(1).unwrap().parse::<f64>().unwrap();
+    let (start_a, start_b) = (t0(a[1]), t0(b[1]));
+    for (ra, rb) in a.iter().zip(&b).skip(1) {
+        let (fa, fb): (Vec<&str>, Vec<&str>) = (ra.split(',').collect(), rb.split(',').collect());
+        assert_eq!((fa[0], fa[2], fa[3], fa[4]), (fb[0], fb[2], fb[3], fb[4]));
+        let (ta, tb) = (t0(ra) - start_a, t0(rb) - start_b);
+        // the clock sums different steps onto the same start time: equal to round-off only
+        assert!(
+            (ta - 4.0 * tb).abs() <= 1e-9 * ta.abs().max(1e-30),
+            "{ra} / {rb}"
+        );
+    }
+}
+
 /// Resuming in the middle of a relax stage under kinetic damping (the energy of the last step and
 /// the cycle state are in the checkpoint) gives byte-identical outputs and the same resets.
 #[test]
