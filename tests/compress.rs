@@ -339,7 +339,12 @@ fn small_sample_pipeline_end_to_end() {
         "small.toml",
         &text
             .replace("output = \"../out/small-compression\"", "output = \"out\"")
-            .replace("until_strain = 0.01", "until_strain = 0.004"),
+            .replace("until_strain = 0.01", "until_strain = 0.004")
+            // the pipeline and the thread count are under test here, not inertia: 4x fewer steps
+            .replace(
+                "record_every = 200",
+                "record_every = 200\nmass_scaling = 16.0",
+            ),
     );
     for (out, t) in [("t1", "1"), ("t2", "2")] {
         let o = d.fdem(&[
