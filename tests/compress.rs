@@ -56,6 +56,20 @@ fn assert_same_files(d: &Dir, a: &str, b: &str, names: &[&str]) {
     }
 }
 
+/// Runs tiny.toml into `cut`, interrupted at global step `at` (exit 130), resumes it, and checks
+/// that its stress_strain.csv and energy.csv are byte-identical to the uninterrupted `full`.
+fn cut_resume_and_compare(d: &Dir, at: u64) {
+    let cut = d.fdem_env(
+        &["run", "tiny.toml", "--quiet", "--output", "cut"],
+        "FDEM_INTERRUPT_AT_STEP",
+        &at.to_string(),
+    );
+    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
+    let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
+    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
+    assert_same_files(d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
+}
+
 /// Runs `case` in `d` on `threads` and compares its stress_strain.csv with the golden file.
 fn assert_matches_golden(d: &Dir, case: &str, threads: &str, golden: &str) {
     let o = d.fdem(&["run", case, "--quiet", "--threads", threads]);
@@ -245,15 +259,7 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
         .map(|st| st["steps"].as_u64().unwrap())
         .sum();
     let at = start + stages[2]["steps"].as_u64().unwrap() / 3;
-    let cut = d.fdem_env(
-        &["run", "tiny.toml", "--quiet", "--output", "cut"],
-        "FDEM_INTERRUPT_AT_STEP",
-        &at.to_string(),
-    );
-    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
-    let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
-    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
-    assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
+    cut_resume_and_compare(&d, at);
 }
 
 /// Mass scaling is exactly a faster loading: the tiny case compressed under κ = 16 at v/4
@@ -311,15 +317,7 @@ fn resume_in_kinetic_damping_relax_gives_identical_outputs() {
     let resets = stages[1]["kinetic_damping_resets"].as_u64().unwrap();
     assert!(resets > 2, "{}", stages[1]);
     let at = stages[0]["steps"].as_u64().unwrap() + stages[1]["steps"].as_u64().unwrap() / 2;
-    let cut = d.fdem_env(
-        &["run", "tiny.toml", "--quiet", "--output", "cut"],
-        "FDEM_INTERRUPT_AT_STEP",
-        &at.to_string(),
-    );
-    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
-    let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
-    assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
-    assert_same_files(&d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
+    cut_resume_and_compare(&d, at);
     let again = summary(&d, "cut");
     assert_eq!(again["stages"][1]["kinetic_damping_resets"], resets);
     assert_eq!(again["stages"][1]["steps"], stages[1]["steps"]);
