@@ -24,7 +24,7 @@ v=${3:?platen velocity}
 out=${4:-out/quasi_static}
 replicas=${REPLICAS:-1}
 jobs=${JOBS:-1}
-extra=${SET:-output.frame_every=0}
+extra=${SET:-}
 speeds=${SPEEDS:-1 2 4}
 fdem=${FDEM:-fdem}
 command -v "$fdem" >/dev/null 2>&1 || fdem="$(cd "$(dirname "$0")/.." && pwd)/target/release/fdem"
@@ -37,14 +37,15 @@ for f in $speeds; do
 done | xargs -P "$jobs" -L 1 bash -c '
   d="$0/v$6_r$7"
   if [ ! -f "$d/summary.json" ]; then
-    "$1" run "$2" --set "stage.$3.platen_velocity=$8" --set output.frame_every=0 --set "$5" \
+    "$1" run "$2" --set "stage.$3.platen_velocity=$8" --set output.frame_every=0 ${5:+--set "$5"} \
       --output "$d" --threads "$4" --quiet || echo "run $d failed (exit $?)" >&2
   fi' "$out" "$fdem" "$case_file" "$stage" "$threads" "$extra"
-python3 - "$out" "$replicas" "$v" <<'PY'
+python3 - "$out" "$replicas" "$v" $speeds <<'PY'
 import json, math, pathlib, statistics as stat, sys
 out, n, v = pathlib.Path(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+speeds = [int(f) for f in sys.argv[4:]]
 rows, by = ["speed_factor,replica,platen_velocity,constrained_modulus,k0,wall_seconds"], {}
-for f in (1, 2, 4):
+for f in speeds:
     for k in range(n):
         p = out / f"v{f}_r{k}" / "summary.json"
         if not p.exists():
@@ -62,7 +63,7 @@ for f, e in sorted(by.items()):
     se = sd / math.sqrt(len(e))
     stats[f] = (m, se)
     print(f"v/{f:<8} {len(e):4d}  {m / 1e9:18.3f}  {100 * sd / abs(m):6.1f}  {100 * se / abs(m):18.1f}")
-for a, b in ((1, 2), (2, 4)):
+for a, b in zip(speeds, speeds[1:]):
     if a in stats and b in stats:
         (ma, sa), (mb, sb) = stats[a], stats[b]
         ch = (mb - ma) / ma

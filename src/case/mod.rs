@@ -207,10 +207,11 @@ pub struct Stage {
     /// settle and relax stages only.
     pub kinetic_damping: bool,
     /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages:
-    /// default 0.7 for settle and relax stages, 0 otherwise.
+    /// default 0.1 for settle, 0 for relax under kinetic damping (0.7 without), 0 otherwise.
     pub local_damping: f64,
-    /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ, gravity keeps the true weight, the
-    /// time step grows by √κ. For quasi-static stages only; check its effect (README).
+    /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ and viscosity × √κ (damping ratios
+    /// kept), gravity keeps the true weight, the time step grows by √κ: the true-mass stage at a
+    /// √κ faster loading. For quasi-static stages only; check its effect (README).
     pub mass_scaling: f64,
     /// Selective mass scaling q in [0, 0.5] (default 0.05 for settle and relax, 0 = none
     /// otherwise): the time step is set by the triangle at quantile q of the triangles' limits,

@@ -122,6 +122,7 @@ impl Records {
             let nt = m.tri.len();
             let mut st = vec![0.0; 3 * nt];
             let (mut s1, mut s3) = (vec![0.0; nt], vec![0.0; nt]);
+            let eta_f = s.viscosity_factor();
             for &t in &s.active_tris {
                 let t = t as usize;
                 let mat = &m.materials[m.tri_mat[t] as usize];
@@ -130,7 +131,7 @@ impl Records {
                     &m.tri_v(t),
                     &m.inv_x0[t],
                     mat.lame,
-                    mat.eta * s.viscosity_factor(),
+                    mat.eta * eta_f,
                 ) {
                     // compression positive
                     let (sxx, syy, sxy) = (-sig[0], -sig[1], -sig[2]);

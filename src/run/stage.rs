@@ -384,7 +384,9 @@ pub fn continue_stage(
         if relaxing || stage.kinetic_damping {
             let ke = crate::solver::energy::kinetic(s);
             st.peak_ke = st.peak_ke.max(ke);
-            st.window_ke = st.window_ke.max(ke);
+            if !stage.kinetic_damping {
+                st.window_ke = st.window_ke.max(ke); // the criterion's window (see below)
+            }
             if stage.kinetic_damping && ke < st.last_ke {
                 // the kinetic energy passed a peak: stop everything there (theory.md §5.4); the
                 // relax criterion looks at the peaks of these cycles

@@ -31,10 +31,6 @@ pub struct Selective {
 }
 
 impl Solver {
-    /// Sets the uniform inertial mass scaling κ: every nodal mass becomes κ × its true value
-    /// (selective additions included). Quasi-static stages use it to lengthen the critical time
-    /// step by √κ; the caller passes gravity as g/κ so that weights stay true. Kinetic energy is
-    /// then that of the scaled inertia.
     /// The factor √κ on the materials' viscosity η under uniform mass scaling κ.
     ///
     /// With masses κM, the equation of motion κM ẍ + C ẋ + K x = f in the time τ = t/√κ reads
@@ -49,6 +45,11 @@ impl Solver {
         self.mass_scale.sqrt()
     }
 
+    /// Sets the uniform inertial mass scaling κ: every nodal mass becomes κ × its true value
+    /// (selective additions included), and the viscosity √κ × its own
+    /// ([`Solver::viscosity_factor`]). Quasi-static stages use it to lengthen the critical time
+    /// step by √κ; the caller passes gravity as g/κ so that weights stay true. Kinetic energy is
+    /// then that of the scaled inertia.
     pub fn set_mass_scale(&mut self, kappa: f64) {
         let r = kappa / self.mass_scale;
         for m in &mut self.model.mass {
