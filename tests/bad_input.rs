@@ -292,6 +292,16 @@ fn mass_scaling_settings_are_checked() {
         &[],
         &["stage.s.kinetic_damping"],
     );
+    rejects(
+        &stage("compress", "safety = 1.5"),
+        &[],
+        &["stage.s.safety", "(0, 1]"],
+    );
+    rejects(
+        &stage("compress", "safety = 0.4"),
+        &["--set", "solver.time_step=1e-8"],
+        &["stage.s.safety", "solver.time_step = \"auto\""],
+    );
 }
 
 #[test]

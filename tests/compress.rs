@@ -217,6 +217,34 @@ fn settle_is_robust_at_a_long_time_step() {
     );
 }
 
+/// A stage's `safety` replaces `solver.safety` for that stage only: the tiny case's compress
+/// step doubles exactly at 0.4 (solver 0.2), while settle and relax keep theirs.
+#[test]
+fn stage_safety_sets_that_stage_time_step() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let run = |out: &str, extra: &[&str]| {
+        let mut args = vec!["run", "tiny.toml", "--quiet", "--output", out];
+        args.extend_from_slice(&["--set", "stage.load.until_strain=0.0005"]);
+        args.extend_from_slice(extra);
+        let o = d.fdem(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let s = summary(&d, out);
+        let dt: Vec<f64> = s["stages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|st| st["time_step"].as_f64().unwrap())
+            .collect();
+        dt
+    };
+    let base = run("base", &[]);
+    let long = run("long", &["--set", "stage.load.safety=0.4"]);
+    assert_eq!(base.len(), 3);
+    assert_eq!((base[0], base[1]), (long[0], long[1]));
+    assert!((long[2] / base[2] - 2.0).abs() < 1e-12, "{base:?} {long:?}");
+}
+
 /// Resuming in the middle of a compress stage with uniform and selective mass scaling (and
 /// selective scaling in settle and relax before it) restores the scaled masses and the weights
 /// exactly: byte-identical outputs.

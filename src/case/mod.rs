@@ -218,6 +218,10 @@ pub struct Stage {
     /// and those below it get just the extra density that makes them stable at it (weights stay
     /// true). Quasi-static stages only.
     pub selective_mass_scaling: f64,
+    /// The stage's own safety factor on the critical time step (key `safety`, an fdem
+    /// extension of the contract), replacing `solver.safety` for this stage; `None`: the
+    /// solver's. Only with `time_step = "auto"`.
+    pub safety: Option<f64>,
     /// Coulomb friction between bodies in this stage (default: off while settling, so that the
     /// growing particles can slide into a dense packing instead of jamming in frictional arches;
     /// on otherwise).

@@ -130,6 +130,7 @@ pub struct RawStage {
     pub local_damping: Option<f64>,
     pub mass_scaling: Option<f64>,
     pub selective_mass_scaling: Option<f64>,
+    pub safety: Option<f64>,
     pub friction: Option<bool>,
     pub until_kinetic_ratio: Option<f64>,
     pub platen_velocity: Option<f64>,

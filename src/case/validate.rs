@@ -395,7 +395,7 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
     // [[stage]]
     let mut stages: Vec<Stage> = Vec::new();
     for (i, s) in raw.stage.unwrap_or_default().into_iter().enumerate() {
-        stages.push(validate_stage(&c, i, s, &stages, &body_names)?);
+        stages.push(validate_stage(&c, i, s, &stages, &body_names, &solver)?);
     }
 
     // [output]
@@ -610,7 +610,14 @@ fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleS
     })
 }
 
-fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[String]) -> R<Stage> {
+fn validate_stage(
+    c: &Check,
+    i: usize,
+    s: RawStage,
+    prev: &[Stage],
+    bodies: &[String],
+    solver: &SolverSpec,
+) -> R<Stage> {
     let base = match &s.name {
         Some(n) => format!("stage.{n}"),
         None => format!("stage[{i}]"),
@@ -716,7 +723,15 @@ fn validate_stage(c: &Check, i: usize, s: RawStage, prev: &[Stage], bodies: &[St
         }
         on
     };
+    let safety = match s.safety {
+        None => None,
+        Some(_) if matches!(solver.time_step, TimeStep::Fixed(_)) => {
+            return Err(c.err(&k("safety"), "a stage's safety factor scales the automatic time step: set solver.time_step = \"auto\", or leave the stage's safety out"));
+        }
+        Some(v) => Some(c.range(&k("safety"), v, 0.0, 1.0, false, true, "safety factor")?),
+    };
     Ok(Stage {
+        safety,
         velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
         kinetic_damping,
         local_damping: c.range(

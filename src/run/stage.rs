@@ -87,7 +87,7 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
 pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
     let crit = timestep::critical(s).min();
     match case.solver.time_step {
-        TimeStep::Auto if crit.is_finite() => Ok(case.solver.safety * crit),
+        TimeStep::Auto if crit.is_finite() => Ok(stage.safety.unwrap_or(case.solver.safety) * crit),
         TimeStep::Auto => Ok(1e-4), // nothing deformable: any step is stable
         TimeStep::Fixed(dt) if dt > crit => Err(case
             .source
