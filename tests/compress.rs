@@ -259,10 +259,6 @@ fn resume_with_mass_scaling_gives_identical_outputs() {
             "max_steps = 40000\nselective_mass_scaling = 0.05\n",
         )
         .replace(
-            "max_steps = 20000\n",
-            "max_steps = 20000\nselective_mass_scaling = 0.05\n",
-        )
-        .replace(
             "mass_scaling = 16.0\n",
             "mass_scaling = 16.0\nselective_mass_scaling = 0.05\n",
         )

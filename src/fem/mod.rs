@@ -2,7 +2,7 @@
 //!
 //! * [`element`]: reference data, Cauchy stress, nodal internal forces, strain energy and viscous
 //!   power of one triangle (theory.md §1).
-//! * [`timestep`]: critical time-step estimates for elements and contact penalties (theory.md §5.2).
+//! * [`timestep`]: the exact stability limit of an element and the contact penalty estimate (theory.md §5.2).
 //!
 //! All kernels are pure functions over small fixed arrays: no allocation, no panics.
 
@@ -12,7 +12,7 @@ pub mod timestep;
 pub use element::{
     internal_forces, nodal_forces, reference, strain_energy, stress, viscous_power, Inverted,
 };
-pub use timestep::{contact_critical_dt, damped_factor, damping_ratio, element_critical_dt};
+pub use timestep::{contact_critical_dt, damping_ratio, element_limit};
 
 /// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of theory.md §1.2(a).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -39,6 +39,28 @@ pub const POST_GROWTH_DAMPING: f64 = 0.7;
 const RELAX_WINDOW: u64 = 100;
 /// Steps between two looks at the overlap during growth.
 const GROWTH_CHECK_EVERY: u64 = 10;
+/// Settle: the time step of the growing particles is re-evaluated each time their scale has grown
+/// by this factor (it is the critical step of the geometry at the start of each such interval,
+/// and the limits only grow with the size).
+const GROWTH_DT_INTERVAL: f64 = 1.02;
+
+/// Settle: the step while the particles grow, from the critical step of the current (scaled)
+/// geometry. It does not simply scale with the size: an element's $\omega$ falls as $1/s$ but its
+/// viscous rate $c$ as $1/s^2$ ([`crate::fem::element_limit`]), so the limit of a heavily damped
+/// triangle falls as $s^2$ (at a fifth of the size, 25× shorter instead of 5×).
+fn growth_dt(case: &Case, s: &Solver, stage: &Stage, full: f64) -> f64 {
+    let crit = timestep::critical(s).min();
+    if crit.is_finite() {
+        full.min(stage.safety.unwrap_or(case.solver.safety) * crit)
+    } else {
+        full
+    }
+}
+
+/// Which [`GROWTH_DT_INTERVAL`] the particle scale is in.
+fn growth_interval(scale: f64) -> i64 {
+    (scale.ln() / GROWTH_DT_INTERVAL.ln()).floor() as i64
+}
 
 /// What the rest of the run needs to know about the stages so far.
 pub struct Context<'a> {
@@ -200,6 +222,7 @@ pub fn begin_stage(
     let idx = |s: &Solver, n: &str| s.model.body_index(n);
     let mut platen = None;
     let mut growth: Option<(f64, f64)> = None;
+    let mut growth_step = None;
     match &stage.kind {
         StageKind::Relax { .. } => {
             if let Some(t) = idx(s, "top") {
@@ -237,6 +260,7 @@ pub fn begin_stage(
                     let s0 = 1.0 / lambda;
                     s.scale_particles(s0);
                     growth = Some((s0, lambda.powf(1.0 / n as f64)));
+                    growth_step = Some(growth_dt(case, s, stage, dt));
                 }
             }
         }
@@ -245,7 +269,7 @@ pub fn begin_stage(
     s.platen_travel = 0.0;
     let mut st = StageState {
         dt,
-        step_dt: growth.map_or(dt, |(s0, _)| dt * s0),
+        step_dt: growth_step.unwrap_or(dt),
         platen,
         growth,
         paused: false,
@@ -345,7 +369,9 @@ pub fn continue_stage(
         if let (Some((scale, k)), false) = (st.growth, st.paused) {
             let next = (scale * k).min(1.0);
             s.scale_particles(next / scale);
-            set.dt = st.dt * next; // the critical step scales with the element size
+            if growth_interval(next) != growth_interval(scale) {
+                set.dt = growth_dt(case, s, stage, st.dt);
+            }
             st.growth = if next >= 1.0 { None } else { Some((next, k)) };
             if st.growth.is_none() {
                 // full size: displacements count from here; from rest, the packing is damped

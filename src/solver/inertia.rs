@@ -10,8 +10,8 @@
 //!   is below gets its density raised by $f_e = (Δt_q/Δt_e)^2$, which makes it stable at $Δt_q$:
 //!   both limits grow as $\sqrt{f_e}$, the damped one faster (the damping ratio falls as
 //!   $1/\sqrt{f_e}$). The extra mass $(f_e-1)\,κρA_0/3$ goes to each of the triangle's nodes.
-//!   Such triangles are the fines' slivers: on the paper's sample q = 0.05 lengthens the step
-//!   3.6× and adds 0.2 % to the mass (README).
+//!   Such triangles are the fines' slivers: on the paper's sample q = 0.1 lengthens the step
+//!   5.1× and adds 0.6 % to the mass (README).
 
 use super::timestep::triangle_limits;
 use super::Solver;

@@ -1,6 +1,6 @@
 //! The critical time step of the current model (theory §5.2): the smallest of the element limit
-//! $h_{min}/c_p$ (reduced for viscous damping by $\sqrt{1+ξ^2}-ξ$) over the free bodies'
-//! triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
+//! (the exact stability limit of each damped lumped-mass triangle,
+//! [`crate::fem::element_limit`]) over the free bodies' triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
 //! stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
 //! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
 //! lies on at most two joints, which doubles its stiffness: see
@@ -68,8 +68,7 @@ pub fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
     let rho = mat.density * s.mass_scale * s.tri_mass_factor.get(t).copied().unwrap_or(1.0);
     let x = m.tri_x(t);
     let h = geom::min_altitude(x[0], x[1], x[2]);
-    let xi = ts::damping_ratio(mat.eta * s.viscosity_factor(), h, mat.young, rho);
-    let element = ts::element_critical_dt(&x, mat.lame, rho) * ts::damped_factor(xi);
+    let element = ts::element_limit(&x, mat.lame, mat.eta * s.viscosity_factor(), rho);
     let contact = if m.surface_edges[t] != 0 {
         ts::contact_critical_dt(h, rho, s.law.pn)
     } else {
