@@ -9,6 +9,7 @@ pub mod brazilian;
 mod contact;
 mod elastic;
 mod joint;
+mod stability;
 mod waves;
 
 use crate::case::{self, Case};
@@ -87,6 +88,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(elastic::uniaxial_stress(quick));
     rows.extend(elastic::confined_block(quick));
     rows.extend(waves::p_wave(quick));
+    rows.extend(stability::element_limit(quick));
     rows.extend(contact::incline(quick));
     rows.extend(contact::collision(quick));
     rows.extend(contact::penetration());
