@@ -5,8 +5,10 @@
 //! the run is unstable when the kinetic energy grows by 10⁶ or turns NaN. Bisection on f gives
 //! the measured limit, expected to be 1: the element limit is exact without damping and at most
 //! 1.7 % on the safe side with it ([`crate::fem::element_limit`]), so the measured ratio must lie
-//! in [1, 1.02]. Tolerance 2 %. Sizes and viscosities take the damping ratio from 0 to about 3.
-//! (The older estimate h_min/c_p · (√(1+ξ²) − ξ) measured 0.5–0.9 here: above the true limit.)
+//! in [1, 1.02] (the row's expected value is 1.01 at a tolerance of 1 %). Sizes and viscosities
+//! take the damping ratio η/(2h√(Eρ)) from 0 to 0.56.
+//! (The older estimate h_min/c_p · (√(1+ξ²) − ξ) lies above the true limit: by the amplification
+//! matrix, the ratio would be 0.84 for the undamped triangle and 0.5–0.65 for the damped ones.)
 
 use super::elastic::row;
 use super::{setup, Row};
@@ -48,12 +50,12 @@ fn stable(poly: &str, eta: f64, f: f64, steps: usize) -> bool {
 pub fn element_limit(quick: bool) -> Vec<Row> {
     let equi = "[[0.0, 0.0], [S, 0.0], [H, T]]";
     let cases: &[(&str, f64, f64)] = if quick {
-        &[("equilateral", 1e-3, 0.0), ("equilateral", 1e-3, 4078.0)]
+        &[("equi", 1e-3, 0.0), ("equi", 1e-3, 4078.0)]
     } else {
         &[
-            ("equilateral", 1e-3, 0.0),
-            ("equilateral", 1e-3, 4078.0),
-            ("equilateral", 2e-4, 4078.0),
+            ("equi", 1e-3, 0.0),
+            ("equi", 1e-3, 4078.0),
+            ("equi", 2e-4, 4078.0),
             ("right", 1e-3, 16312.0),
         ]
     };
@@ -62,7 +64,7 @@ pub fn element_limit(quick: bool) -> Vec<Row> {
     for &(shape, size, eta) in cases {
         let t0 = Instant::now();
         let poly = match shape {
-            "equilateral" => equi
+            "equi" => equi
                 .replace('S', &format!("{size:e}"))
                 .replace('H', &format!("{:e}", size / 2.0))
                 .replace('T', &format!("{:e}", size * 3f64.sqrt() / 2.0)),
@@ -82,10 +84,7 @@ pub fn element_limit(quick: bool) -> Vec<Row> {
         // on the safe side by up to 1.7 %: compare with the middle of [1, 1.02]
         let mut r = row(
             "stability limit",
-            &format!(
-                "{shape} {:.1} mm eta {eta}: dt_max/dt_crit in [1, 1.02]",
-                size * 1e3
-            ),
+            &format!("dt_max/dt_crit {shape} {:.1} mm eta {eta}", size * 1e3),
             1.01,
             measured,
             1e-2,
