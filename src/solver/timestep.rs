@@ -1,7 +1,7 @@
 //! The critical time step of the current model (theory §5.2): the smallest of the element limit
 //! (the exact stability limit of each damped lumped-mass triangle,
-//! [`crate::fem::element_limit`]) over the free bodies' triangles and the contact limit $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the
-//! stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
+//! [`crate::fem::element_limit`]) over the free bodies' triangles and the contact limit
+//! $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
 //! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
 //! lies on at most two joints, which doubles its stiffness: see
 //! [`crate::fracture::joint_critical_dt`]).

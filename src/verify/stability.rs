@@ -11,8 +11,8 @@
 //! matrix, the ratio would be 0.84 for the undamped triangle and 0.5–0.65 for the damped ones.)
 
 use super::elastic::row;
-use super::{setup, Row};
-use crate::solver::{energy, timestep, Solver, StepSettings};
+use super::{settings, setup, Row};
+use crate::solver::{energy, timestep, Solver};
 use std::time::Instant;
 
 fn triangle(poly: &str, eta: f64) -> Solver {
@@ -32,13 +32,7 @@ fn triangle(poly: &str, eta: f64) -> Solver {
 fn stable(poly: &str, eta: f64, f: f64, steps: usize) -> bool {
     let mut s = triangle(poly, eta);
     let dt = f * timestep::critical(&s).min();
-    let set = StepSettings {
-        dt,
-        gravity: [0.0, 0.0],
-        track_energy: false,
-        measure: false,
-        local_damping: 0.0,
-    };
+    let set = settings(dt, [0.0, 0.0]);
     let e0 = energy::kinetic(&s);
     for _ in 0..steps {
         s.step(&set);
