@@ -229,14 +229,12 @@ fn stage_safety_sets_that_stage_time_step() {
         args.extend_from_slice(extra);
         let o = d.fdem(&args);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let s = summary(&d, out);
-        let dt: Vec<f64> = s["stages"]
+        summary(&d, out)["stages"]
             .as_array()
             .unwrap()
             .iter()
             .map(|st| st["time_step"].as_f64().unwrap())
-            .collect();
-        dt
+            .collect::<Vec<f64>>()
     };
     let base = run("base", &[]);
     let long = run("long", &["--set", "stage.load.safety=0.4"]);

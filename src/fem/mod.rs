@@ -12,7 +12,7 @@ pub mod timestep;
 pub use element::{
     internal_forces, nodal_forces, reference, strain_energy, stress, viscous_power, Inverted,
 };
-pub use timestep::{contact_critical_dt, damping_ratio, element_limit};
+pub use timestep::{contact_critical_dt, element_limit};
 
 /// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of theory.md §1.2(a).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -42,7 +42,7 @@ pub fn element_limit(x: &[Vec2; 3], lame: Lame, eta: f64, density: f64) -> f64 {
 }
 
 /// $(\omega^2, c)$ of [`element_limit`]: the largest eigenvalues of $M^{-1}K$ and $M^{-1}C$.
-pub fn element_rates(x: &[Vec2; 3], lame: Lame, eta: f64, density: f64) -> (f64, f64) {
+fn element_rates(x: &[Vec2; 3], lame: Lame, eta: f64, density: f64) -> (f64, f64) {
     // shape-function gradients × 2A: b_i = y_{i+1} − y_{i+2}, c_i = x_{i+2} − x_{i+1}
     let b = [0, 1, 2].map(|i| x[(i + 1) % 3][1] - x[(i + 2) % 3][1]);
     let c = [0, 1, 2].map(|i| x[(i + 2) % 3][0] - x[(i + 1) % 3][0]);
@@ -111,14 +111,6 @@ pub fn max_eigenvalue_sym3(a: [f64; 6]) -> f64 {
 #[inline]
 pub fn contact_critical_dt(h: f64, density: f64, penalty: f64) -> f64 {
     h * (density / penalty).sqrt()
-}
-
-/// Damping ratio of an element of size $h$ under the viscosity $\eta$ of the constitutive law:
-/// $\xi = \eta/(2h\sqrt{E\rho})$ (theory.md §1.2(c): $\eta = 2h\sqrt{E\rho}$ damps elements of size
-/// $h$ critically).
-#[inline]
-pub fn damping_ratio(eta: f64, h: f64, young: f64, density: f64) -> f64 {
-    eta / (2.0 * h * (young * density).sqrt())
 }
 
 #[cfg(test)]
@@ -240,18 +232,10 @@ mod tests {
     }
 
     #[test]
-    fn contact_dt_and_damping_ratio() {
+    fn contact_dt_is_size_times_root_density_over_penalty() {
         assert!(
             (contact_critical_dt(0.004, 2180.0, 20e9) - 0.004 * (2180.0f64 / 20e9).sqrt()).abs()
                 < 1e-20
-        );
-        // the paper's η = 4078 Pa·s is ≈ 8 % of critical for 4 mm elements (method.md §5)
-        let r = damping_ratio(4078.0, 0.004, 20e9, 2180.0);
-        assert!((r - 0.0772).abs() < 1e-3, "{r}");
-        assert!(
-            (damping_ratio(2.0 * 0.004 * (20e9f64 * 2180.0).sqrt(), 0.004, 20e9, 2180.0) - 1.0)
-                .abs()
-                < 1e-12
         );
     }
 }

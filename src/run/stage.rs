@@ -51,10 +51,15 @@ const GROWTH_DT_INTERVAL: f64 = 1.02;
 fn growth_dt(case: &Case, s: &Solver, stage: &Stage, full: f64) -> f64 {
     let crit = timestep::critical(s).min();
     if crit.is_finite() {
-        full.min(stage.safety.unwrap_or(case.solver.safety) * crit)
+        full.min(safety(case, stage) * crit)
     } else {
         full
     }
+}
+
+/// The stage's safety factor: its own `safety`, else `solver.safety`.
+fn safety(case: &Case, stage: &Stage) -> f64 {
+    stage.safety.unwrap_or(case.solver.safety)
 }
 
 /// Which [`GROWTH_DT_INTERVAL`] the particle scale is in.
@@ -109,7 +114,7 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
 pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
     let crit = timestep::critical(s).min();
     match case.solver.time_step {
-        TimeStep::Auto if crit.is_finite() => Ok(stage.safety.unwrap_or(case.solver.safety) * crit),
+        TimeStep::Auto if crit.is_finite() => Ok(safety(case, stage) * crit),
         TimeStep::Auto => Ok(1e-4), // nothing deformable: any step is stable
         TimeStep::Fixed(dt) if dt > crit => Err(case
             .source

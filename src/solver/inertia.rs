@@ -38,9 +38,10 @@ impl Solver {
     /// faster *and with √κ less damping* (every element's damping ratio η/(2h√(Eρκ)) drops by √κ).
     /// Scaling η by √κ keeps the damping ratios, so that mass scaling is exactly a faster loading
     /// (the platen at V under κ is the true-mass test at V√κ; gravity keeps the true weight) and
-    /// the quasi-static check on the speed covers it. On the small example κ = 16 without it gave
-    /// 7.6 % less modulus than true masses, with it 4.1 %, bit for bit the true-mass test at the
-    /// 4× faster platen (README, quasi-static check).
+    /// the quasi-static check on the speed covers it. On one packing of the small example κ = 16
+    /// without it gave 7.6 % less modulus than true masses; with it, what remains is the rate
+    /// effect of the 4× faster platen, +3.3 % ± 1.1 % over twelve packings (README,
+    /// quasi-static check).
     pub fn viscosity_factor(&self) -> f64 {
         self.mass_scale.sqrt()
     }
