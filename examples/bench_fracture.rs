@@ -32,11 +32,11 @@ fn main() {
         };
         let case = fdem::case::from_text(path.to_str().unwrap(), &t).expect("case");
         let scene = fdem::scene::build(&case).expect("scene");
-        let mut s = fdem::run::solver_for(&case, &scene);
+        let mut s = fdem::solver::build::for_scene(&case, &scene);
         // the packing stages hold the joints (as `fdem run` does): every joint stays intact and
         // costs a full kernel call in the timed steps (broken joints are skipped)
         s.joint_breakage = false;
-        s.set_motion(fdem::run::stage::stage_motion(&s, &case.stages[0]));
+        s.set_motion(fdem::protocol::stage::stage_motion(&s, &case.stages[0]));
         let crit = fdem::solver::timestep::critical(&s);
         let dt = case.solver.safety * crit.min();
         // pack a little: grow the particles from their shrunken size with local damping

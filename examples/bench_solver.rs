@@ -109,7 +109,7 @@ fn main() {
     }
     let case = fdem::case::load(&args.config, &sets).expect("case");
     let scene = fdem::scene::build(&case).expect("scene");
-    let mut s = fdem::run::solver_for(&case, &scene);
+    let mut s = fdem::solver::build::for_scene(&case, &scene);
     let (dt, gravity) = match &args.checkpoint {
         Some(path) => {
             let dir = if path.is_file() {
@@ -117,7 +117,7 @@ fn main() {
             } else {
                 path.clone()
             };
-            let (stage, st) = fdem::run::checkpoint::load_solver(&case, &dir, &mut s)
+            let (stage, st) = fdem::protocol::checkpoint::load_solver(&case, &dir, &mut s)
                 .unwrap_or_else(|e| {
                     eprintln!("bench_solver: {e}");
                     std::process::exit(1)
@@ -126,7 +126,7 @@ fn main() {
             let k = s.mass_scale;
             println!(
                 "checkpoint {} (stage {:?}, step {}): {} triangles ({} on the surface), {} candidate pairs",
-                dir.join(fdem::run::checkpoint::FILE).display(),
+                dir.join(fdem::protocol::checkpoint::FILE).display(),
                 case.stages[stage].name,
                 s.step_count,
                 s.active_tris.len(),
@@ -272,7 +272,7 @@ fn main() {
 /// on 2 threads; returns the particle scale reached and the full-size time step.
 fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64) {
     let settle = &case.stages[0];
-    s.set_motion(fdem::run::stage::stage_motion(s, settle));
+    s.set_motion(fdem::protocol::stage::stage_motion(s, settle));
     let dt = case.solver.safety * fdem::solver::timestep::critical(s).min();
     // pack: grow the particles (as the settle stage does, without its pauses) with local damping
     let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
@@ -291,8 +291,8 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         let mut paused = false;
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps.is_multiple_of(10) {
-                paused =
-                    fdem::run::checks::max_depth_ratio(s) > fdem::run::stage::GROWTH_PAUSE_DEPTH;
+                paused = fdem::protocol::checks::max_depth_ratio(s)
+                    > fdem::protocol::stage::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

@@ -13,7 +13,6 @@
 //! → `model` → `fem`, `contact` → `solver` → `output` → `cli`.
 #![forbid(unsafe_code)]
 
-pub mod app;
 pub mod case;
 pub mod cli;
 pub mod contact;
@@ -21,11 +20,11 @@ pub mod error;
 pub mod fem;
 pub mod fracture;
 pub mod geom;
+pub mod io;
 pub mod mesh;
 pub mod model;
-pub mod output;
+pub mod protocol;
 pub mod rng;
-pub mod run;
 pub mod sample;
 pub mod scene;
 pub mod solver;

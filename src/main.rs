@@ -9,7 +9,7 @@ fn main() {
         eprintln!("fdem: internal error: {info}. Please report this with the case file.");
     }));
     let cli = fdem::cli::Cli::parse();
-    match fdem::app::execute(cli) {
+    match fdem::cli::execute(cli) {
         Ok(()) => {}
         Err(e) => {
             eprintln!("error: {e}");

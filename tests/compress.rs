@@ -59,12 +59,10 @@ fn assert_same_files(d: &Dir, a: &str, b: &str, names: &[&str]) {
 /// Runs tiny.toml into `cut`, interrupted at global step `at` (exit 130), resumes it, and checks
 /// that its stress_strain.csv and energy.csv are byte-identical to the uninterrupted `full`.
 fn cut_resume_and_compare(d: &Dir, at: u64) {
-    let cut = d.fdem_env(
-        &["run", "tiny.toml", "--quiet", "--output", "cut"],
-        "FDEM_INTERRUPT_AT_STEP",
-        &at.to_string(),
+    assert!(
+        d.run_interrupted("tiny.toml", "cut", at),
+        "ends interrupted"
     );
-    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
     let resumed = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "cut", "--resume"]);
     assert_eq!(resumed.status.code(), Some(0), "{}", stderr(&resumed));
     assert_same_files(d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
@@ -125,7 +123,7 @@ fn tiny_granular_stress_strain_matches_golden_file() {
     assert_matches_golden(&d, "tiny.toml", "2", "tiny_granular_stress_strain.csv");
 }
 
-/// Ctrl-C (simulated after a fixed step by the FDEM_INTERRUPT_AT_STEP test hook) flushes the
+/// Ctrl-C (simulated after a fixed step through the library's interrupt hook) flushes the
 /// outputs and exits 130 with a checkpoint; `--resume` then finishes the run with outputs
 /// byte-identical to an uninterrupted one.
 #[test]
@@ -140,12 +138,10 @@ fn interrupt_and_resume_give_identical_outputs() {
     d.write("block.toml", &text);
     let full = d.fdem(&["run", "block.toml", "--quiet", "--output", "full"]);
     assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
-    let cut = d.fdem_env(
-        &["run", "block.toml", "--quiet", "--output", "cut"],
-        "FDEM_INTERRUPT_AT_STEP",
-        "30000",
+    assert!(
+        d.run_interrupted("block.toml", "cut", 30000),
+        "ends interrupted"
     );
-    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
     assert!(d.path().join("cut/checkpoint.json").exists());
     assert!(
         d.path().join("cut/stress_strain.csv").exists(),

@@ -138,12 +138,10 @@ fn a_disc_breaks_identically_for_one_and_two_threads_and_after_resume() {
         assert!(a == b, "{f} differs between 1 and 2 threads");
     }
     // interrupt after the first breakage, resume: identical again
-    let cut = d.fdem_env(
-        &["run", "disc.toml", "--quiet", "--output", "cut"],
-        "FDEM_INTERRUPT_AT_STEP",
-        "7000",
+    assert!(
+        d.run_interrupted("disc.toml", "cut", 7000),
+        "ends interrupted"
     );
-    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
     let o = d.fdem(&["run", "disc.toml", "--quiet", "--output", "cut", "--resume"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     for f in &files {

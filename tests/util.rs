@@ -30,14 +30,27 @@ impl Dir {
             .output()
             .unwrap()
     }
-    /// Runs `fdem ARGS` with one extra environment variable.
-    pub fn fdem_env(&self, args: &[&str], key: &str, value: &str) -> Output {
-        Command::new(env!("CARGO_BIN_EXE_fdem"))
-            .args(args)
-            .current_dir(self.path())
-            .env(key, value)
-            .output()
-            .unwrap()
+    /// Runs the case file `case` of this folder in-process into its folder `output`, as `fdem run
+    /// CASE --quiet --output OUTPUT` would, but acting as if Ctrl-C came at global step `at`
+    /// (the library's interrupt hook). Returns whether it ended interrupted.
+    pub fn run_interrupted(&self, case: &str, output: &str, at: u64) -> bool {
+        let args = fdem::cli::CaseArgs {
+            case: self.path().join(case),
+            set: Vec::new(),
+            output: Some(self.path().join(output)),
+            threads: None,
+            quiet: true,
+            resume: false,
+        };
+        let case = fdem::cli::load_case(&args).expect("a valid case");
+        let opts = fdem::protocol::RunOptions {
+            quiet: true,
+            resume: false,
+            interrupt_at: Some(at),
+        };
+        let r = fdem::solver::build::thread_pool(case.run.threads)
+            .install(|| fdem::protocol::run_case(&case, &opts));
+        matches!(r, Err(fdem::error::Failure::Interrupted))
     }
     /// Every file under the folder except the named case files, relative.
     pub fn files(&self) -> Vec<String> {

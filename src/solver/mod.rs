@@ -18,6 +18,7 @@
 //! the slots are summed in a fixed order (per node by a fixed list, otherwise serially), so the
 //! results are byte-identical for any thread count.
 
+pub mod build;
 pub mod energy;
 pub mod inertia;
 pub mod step;

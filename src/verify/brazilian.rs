@@ -157,7 +157,7 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
     if aligned {
         scene.bodies[0].mesh = aligned_mesh(h);
     }
-    let mut s = crate::run::solver_for(&case, &scene);
+    let mut s = crate::solver::build::for_scene(&case, &scene);
     let top = s.model.body_index("top").expect("top platen");
     let dt = auto_dt(&s, safety);
     let mut set = settings(dt, [0.0, 0.0]);
@@ -165,7 +165,6 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
     let nodes = s.model.bodies[top].nodes.clone();
     let (mut peak, mut at, mut raw_peak) = (0.0f64, 0.0, 0.0f64);
     let max_travel = 0.01 * D;
-    let debug = std::env::var_os("FDEM_DEBUG").is_some();
     // the platen force averaged over the last WINDOW steps (a ring buffer, summed in order)
     let mut ring = vec![0.0f64; WINDOW];
     while (s.time * v) < max_travel {
@@ -178,8 +177,8 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
         raw_peak = raw_peak.max(fy);
         ring[(s.step_count as usize) % WINDOW] = fy;
         let mean = ring.iter().sum::<f64>() / WINDOW as f64;
-        if debug && s.step_count.is_multiple_of(1000) {
-            eprintln!(
+        if log::log_enabled!(log::Level::Debug) && s.step_count.is_multiple_of(1000) {
+            log::debug!(
                 "step {} travel {:.3e} fy {:.4e} mean {:.4e} broken {}",
                 s.step_count,
                 s.time * v,

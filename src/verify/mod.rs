@@ -14,7 +14,7 @@ mod waves;
 
 use crate::case::{self, Case};
 use crate::error::{Failure, RunError};
-use crate::output::atomic;
+use crate::io::atomic;
 use crate::solver::{timestep, Solver, StepSettings};
 use std::path::Path;
 use std::time::Instant;
@@ -47,7 +47,7 @@ impl Row {
 pub(crate) fn setup(text: &str) -> (Case, Solver) {
     let case = case::from_text("verify.toml", text).expect("verification case is valid");
     let scene = crate::scene::build(&case).expect("verification scene builds");
-    let s = crate::run::solver_for(&case, &scene);
+    let s = crate::solver::build::for_scene(&case, &scene);
     (case, s)
 }
 
@@ -98,7 +98,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
 }
 
 pub fn run(quick: bool, output: Option<&Path>, quiet: bool) -> Result<(), Failure> {
-    let rows = crate::app::pool(0).install(|| suite(quick));
+    let rows = crate::solver::build::thread_pool(0).install(|| suite(quick));
     let mut csv =
         String::from("problem,quantity,expected,computed,rel_error,tolerance,wall_seconds,pass\n");
     if !quiet {

@@ -111,7 +111,7 @@ fn a_broken_joint_opens_the_surface_and_allows_contact_across_it() {
     assert!(m.surface.contains(&a) && m.surface.contains(&b));
     assert!(m.surface.windows(2).all(|w| w[0] < w[1]));
     assert!(fr.same_body_contact(a, b));
-    assert_eq!(fr.broken_fraction()[a as usize] > 0.0, true);
+    assert!(fr.broken_fraction()[a as usize] > 0.0);
 }
 
 /// A bar pulled apart by its end nodes (displacement control, slow): it breaks, into two
@@ -128,7 +128,7 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
     let scene = crate::scene::build(&case).unwrap();
     let mut s = Solver::new(
         Model::from_scene(&case, &scene),
-        crate::run::contact_law(&case),
+        crate::solver::build::contact_law(&case),
     );
     let dt = 0.3 * crate::solver::timestep::critical(&s).min();
     let set = StepSettings {

@@ -16,7 +16,7 @@ fn solver() -> Solver {
     let scene = crate::scene::build(&case).unwrap();
     Solver::new(
         Model::from_scene(&case, &scene),
-        crate::run::contact_law(&case),
+        crate::solver::build::contact_law(&case),
     )
 }
 

@@ -17,9 +17,9 @@
 //!   `max_steps`.
 
 use super::checks::{self, Domain};
-use super::record::{num, Records};
 use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
 use crate::error::Failure;
+use crate::io::record::{num, Records};
 use crate::scene::BodyKind;
 use crate::solver::{timestep, Solver, StepSettings};
 use serde::{Deserialize, Serialize};

@@ -4,7 +4,7 @@
 
 use crate::error::RunError;
 use crate::fem::element;
-use crate::output::{atomic, vtu};
+use crate::io::{atomic, vtu};
 use crate::solver::energy::EnergyRow;
 use crate::solver::Solver;
 use std::fmt::Write as _;

@@ -1,11 +1,22 @@
-//! Command line: `fdem run | generate | check | verify` (the contract's §Command line).
+//! Command line: `fdem run | generate | check | verify` (the contract's §Command line, see
+//! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
-use clap::{Args, Parser, Subcommand};
+mod check;
+mod generate;
+mod logger;
+mod run;
+
+use crate::case::{self, Case};
+use crate::error::{CaseError, Failure};
+use clap::{ArgAction, Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
 #[command(name = "fdem", version, about = "2-D FEM/DEM for coarse granular materials: sample generation, confined compression", long_about = None)]
 pub struct Cli {
+    /// More diagnostics on stderr (-v: info, -vv: debug)
+    #[arg(short, long, global = true, action = ArgAction::Count)]
+    pub verbose: u8,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -54,4 +65,31 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+}
+
+/// Runs one parsed command line.
+pub fn execute(cli: Cli) -> Result<(), Failure> {
+    logger::init(cli.verbose);
+    match cli.command {
+        Command::Generate(args) => generate::generate(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Check { case, set } => check::check(&case, &set),
+        Command::Verify {
+            quick,
+            output,
+            quiet,
+        } => crate::verify::run(quick, output.as_deref(), quiet),
+    }
+}
+
+/// Loads the case and applies the command-line overrides of `run.output` and `run.threads`.
+pub fn load_case(args: &CaseArgs) -> Result<Case, CaseError> {
+    let mut case = case::load(&args.case, &args.set)?;
+    if let Some(o) = &args.output {
+        case.run.output = o.clone();
+    }
+    if let Some(t) = args.threads {
+        case.run.threads = t;
+    }
+    Ok(case)
 }

@@ -4,13 +4,13 @@
 //! checkpoint's, and continues; the outputs are byte-identical to an uninterrupted run.
 //! Floats are written as shortest round-trip decimals and read back exactly.
 
-use super::record::Records;
 use super::stage::{Context, Saver, StageState};
 use crate::case::{Case, Motion};
 use crate::error::{CaseError, Failure, RunError};
 use crate::fracture::FailureMode;
 use crate::geom::Vec2;
-use crate::output::atomic;
+use crate::io::atomic;
+use crate::io::record::Records;
 use crate::solver::{Pair, Solver};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;

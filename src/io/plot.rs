@@ -2,7 +2,7 @@
 //!
 //! Drawn with `plotters` into an in-memory RGB buffer, with a bundled font (DejaVu Sans, see
 //! `assets/DejaVu-LICENSE`) so that no system font library is needed, encoded as PNG in memory
-//! and written whole ([`crate::output::atomic::write`]).
+//! and written whole ([`crate::io::atomic::write`]).
 
 use crate::error::RunError;
 use plotters::prelude::*;
@@ -56,7 +56,7 @@ fn axis_range(values: impl Iterator<Item = f64>, fallback: (f64, f64)) -> (f64, 
 
 /// Renders the curve (strain as %, stress in MPa, compression positive) with the fitted line
 /// stress = modulus·strain + intercept drawn over [strain_lo, strain_hi] and a legend/title giving the
-/// modulus in GPa; writes the PNG atomically via crate::output::atomic::write (render into an RGB buffer,
+/// modulus in GPa; writes the PNG atomically via crate::io::atomic::write (render into an RGB buffer,
 /// encode PNG into memory, then write). 900×600 px.
 ///
 /// `curve` holds (strain, stress) in SI units: strain as a fraction, stress in Pa. `fit` is
@@ -70,7 +70,7 @@ pub fn stress_strain_png(
 ) -> Result<(), RunError> {
     let rgb = render(title, curve, fit)?;
     let png = encode_png(&rgb, WIDTH, HEIGHT)?;
-    crate::output::atomic::write(path, &png)
+    crate::io::atomic::write(path, &png)
 }
 
 /// Points in plot units (strain %, stress MPa), finite only.
@@ -218,9 +218,6 @@ mod tests {
         stress_strain_png(&p, "compress", &toe_curve(), fit).unwrap();
         assert_eq!(decoded_size(&p), (WIDTH, HEIGHT));
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
-        if let Ok(dst) = std::env::var("FDEM_PLOT_SAMPLE") {
-            std::fs::copy(&p, dst).unwrap();
-        }
     }
 
     #[test]

@@ -6,57 +6,32 @@ pub mod checkpoint;
 pub mod checks;
 pub mod modulus;
 pub mod progress;
-pub mod record;
 pub mod stage;
 
-use crate::app;
 use crate::case::Case;
-use crate::cli::CaseArgs;
-use crate::contact::ContactLaw;
 use crate::error::Failure;
-use crate::model::Model;
-use crate::scene::{BodyKind, Scene};
-use crate::solver::{Inflation, Solver};
+use crate::io::{self, record, summary};
+use crate::solver::{build, Solver};
 use serde_json::json;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// The contact law of a case: penalties and μ = tan(friction angle).
-pub fn contact_law(case: &Case) -> ContactLaw {
-    ContactLaw {
-        pn: case.contact.normal_penalty,
-        pt: case.contact.tangential_penalty,
-        mu: case.contact.friction_angle.tan(),
-    }
-}
-
-/// A solver for a built scene (the generated particles are registered for gradual inflation).
-pub fn solver_for(case: &Case, scene: &Scene) -> Solver {
-    let model = Model::from_scene(case, scene);
-    let mut s = Solver::new(model, contact_law(case));
-    if let Some(rep) = &scene.sample {
-        let (bodies, centres) = scene
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| matches!(b.kind, BodyKind::Particle { .. }))
-            .map(|(i, b)| (i as u32, b.centre))
-            .unzip();
-        s.inflation = Some(Inflation {
-            lambda: rep.lambda,
-            bodies,
-            centres,
-            first: true,
-            max_radius: 0.0,
-        });
-    }
-    s
+/// How a run is driven, beside its case.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Print nothing but errors.
+    pub quiet: bool,
+    /// Continue from the checkpoint in the output folder.
+    pub resume: bool,
+    /// Act as if interrupted (Ctrl-C) once this global step is reached: the hook by which tests
+    /// cut a run to resume it.
+    pub interrupt_at: Option<u64>,
 }
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-pub fn run(args: &CaseArgs) -> Result<(), Failure> {
-    let case = app::load_case(args)?;
+/// Runs every stage of a validated case (in the current thread pool), writing all outputs.
+pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     if case.stages.is_empty() {
         return Err(crate::error::CaseError {
             file: Some(case.source.file.clone()),
@@ -66,14 +41,10 @@ pub fn run(args: &CaseArgs) -> Result<(), Failure> {
         }
         .into());
     }
-    let pool = app::pool(case.run.threads);
-    pool.install(|| run_case(&case, args.quiet, args.resume))
-}
-
-fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
+    let (quiet, resume) = (opts.quiet, opts.resume);
     let t0 = Instant::now();
     let scene = crate::scene::build(case)?;
-    let mut solver = solver_for(case, &scene);
+    let mut solver = build::for_scene(case, &scene);
     // refuse a fixed time step above any stage's critical estimate before writing anything
     for st in &case.stages {
         let mut probe = Solver::new(solver.model.clone(), solver.law);
@@ -99,8 +70,8 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
     } else {
         None
     };
-    app::prepare_output(case)?;
-    app::write_sample(case, &scene)?;
+    io::prepare_output(case)?;
+    io::sample::write(case, &scene)?;
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
 
     let mut ctx = stage::Context {
@@ -112,10 +83,7 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         next_frame: (case.output.frame_every > 0.0).then_some(0.0),
         global_step: 0,
         progress: progress::Progress::new(quiet),
-        // test hook: behave as if Ctrl-C came after this many steps (for interrupt/resume tests)
-        interrupt_at: std::env::var("FDEM_INTERRUPT_AT_STEP")
-            .ok()
-            .and_then(|v| v.parse().ok()),
+        interrupt_at: opts.interrupt_at,
     };
     let mut writer = checkpoint::Writer {
         path: case.run.output.join(checkpoint::FILE),
@@ -123,7 +91,7 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
         stage: 0,
         stages_done: Vec::new(),
     };
-    let mut summary = app::summary_head(case, &scene);
+    let mut summary = summary::head(case, &scene);
     if solver.model.fracture.is_some() {
         // split breakable bodies: three nodes per triangle
         summary["nodes"] = json!(solver.model.x.len());
@@ -202,7 +170,7 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
                 case.run.name,
                 st["name"].as_str().unwrap_or("")
             );
-            crate::output::plot::stress_strain_png(
+            io::plot::stress_strain_png(
                 &case.run.output.join("stress_strain.png"),
                 &title,
                 &pts,
@@ -218,6 +186,6 @@ fn run_case(case: &Case, quiet: bool, resume: bool) -> Result<(), Failure> {
             }
         }
     }
-    app::write_summary(case, &summary)?;
+    summary::write(case, &summary)?;
     outcome
 }

@@ -1,0 +1,149 @@
+//! `fdem check`: validate the case, build the scene as a run would, and print what would be built
+//! with its time steps and estimated cost.
+
+use crate::case::{self, StageKind};
+use crate::error::Failure;
+use crate::protocol::stage;
+use crate::scene;
+use crate::solver::build::{for_scene, thread_pool};
+use crate::solver::timestep;
+use std::path::Path;
+use std::time::Instant;
+
+/// Triangle-steps per second assumed by `fdem check` for its run-time estimate (one core; see the
+/// README's benchmark).
+pub const ASSUMED_TRIANGLE_STEPS_PER_SECOND: f64 = 1.5e7;
+
+pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
+    let case = case::load(path, set)?;
+    let t0 = Instant::now();
+    // Build the scene as a run would (cheap: placement and meshing take milliseconds), so that the
+    // counts, the placement's success and the time steps are exactly those of the run.
+    let scene = thread_pool(case.run.threads).install(|| scene::build(&case))?;
+    println!(
+        "case {} ({}), seed {}",
+        case.run.name,
+        case.source.file.display(),
+        case.run.seed
+    );
+    if let Some(s) = &scene.sample {
+        let sp = case.sample.as_ref().expect("a sample");
+        println!(
+            "sample: box {} x {} m, porosity {}, {} size classes, n0 = {:.4}, lambda = {:.4}",
+            sp.width,
+            sp.height,
+            sp.porosity,
+            s.classes.len(),
+            s.n0,
+            s.lambda
+        );
+        for c in &s.classes {
+            let tris: usize = scene
+                .bodies
+                .iter()
+                .filter(|b| matches!(b.kind, scene::BodyKind::Particle { class } if s.classes[class as usize].d == c.d))
+                .map(|b| b.mesh.tris.len())
+                .sum();
+            println!(
+                "  class d = [{:.4}, {:.4}] m, fraction {:.4}: {} particles, {tris} triangles",
+                c.d[0], c.d[1], c.fraction_target, c.count
+            );
+        }
+    }
+    for b in scene
+        .bodies
+        .iter()
+        .filter(|b| !matches!(b.kind, scene::BodyKind::Particle { .. }))
+    {
+        println!("body {}: {} triangles", b.name, b.mesh.tris.len());
+    }
+    println!(
+        "particles: {}\ntriangles: {}\nnodes: {}",
+        scene.sample.as_ref().map_or(0, |s| s.particles),
+        scene.triangles(),
+        scene.nodes()
+    );
+    let mut solver = for_scene(&case, &scene);
+    let height = case.sample.as_ref().map_or(0.0, |s| s.height);
+    let first = timestep::critical(&solver);
+    if solver.model.fracture.is_some() {
+        println!(
+            "fracture: {} joints; split nodes: {}",
+            solver.model.joints(),
+            solver.model.x.len()
+        );
+        println!(
+            "critical time step: element {:.3e} s, contact {:.3e} s, joint {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact, first.joint
+        );
+    } else {
+        println!(
+            "critical time step: element {:.3e} s, contact {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact
+        );
+    }
+    for st in &case.stages {
+        solver.set_motion(stage::stage_motion(&solver, st));
+        let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
+        let dt = stage::time_step(&case, &solver, st)?;
+        let tris = solver.active_tris.len();
+        let steps = match st.kind {
+            StageKind::Compress {
+                platen_velocity,
+                until_strain,
+            } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
+            StageKind::Dynamic { duration: Some(d) } => ((d / dt).ceil() as u64).min(st.max_steps),
+            _ => st.max_steps,
+        };
+        let secs = steps as f64 * tris as f64 / ASSUMED_TRIANGLE_STEPS_PER_SECOND;
+        let bound = matches!(st.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
+        println!(
+            "stage {} ({}): time step {dt:.3e} s{}{}, {} {} steps, {:.3e} s simulated, about {} on one core",
+            st.name,
+            st.kind.word(),
+            inertia_note(st.mass_scaling, selective),
+            if st.kinetic_damping {
+                ", kinetic damping"
+            } else {
+                ""
+            },
+            if bound { "at most" } else { "about" },
+            steps,
+            steps as f64 * dt,
+            human(secs)
+        );
+    }
+    println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// How `check` names a stage's mass scaling.
+fn inertia_note(kappa: f64, selective: Option<crate::solver::inertia::Selective>) -> String {
+    let mut parts = Vec::new();
+    if kappa > 1.0 {
+        parts.push(format!("mass scaling {kappa}"));
+    }
+    if let Some(sel) = selective {
+        parts.push(format!(
+            "selective mass scaling at quantile {}: {} triangles heavier, +{:.2} % mass",
+            sel.quantile,
+            sel.triangles,
+            100.0 * sel.added_mass_fraction
+        ));
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", parts.join("; "))
+    }
+}
+
+fn human(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
