@@ -133,7 +133,7 @@ fn main() {
                 s.model.surface.len(),
                 s.pairs.len()
             );
-            (st.step_dt, [g[0] / k, g[1] / k])
+            (st.step_dt(), [g[0] / k, g[1] / k])
         }
         None => {
             let (scale, dt) = pack(&mut s, &case, args.pack_steps);
@@ -292,7 +292,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps.is_multiple_of(10) {
                 paused = fdem::protocol::checks::max_depth_ratio(s)
-                    > fdem::protocol::stage::GROWTH_PAUSE_DEPTH;
+                    > fdem::protocol::settle::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

@@ -3,10 +3,9 @@
 use super::{load_case, CaseArgs};
 use crate::case::Case;
 use crate::error::Failure;
-use crate::io::{self, summary};
+use crate::io::{self, summary::Summary};
 use crate::scene::{self, Scene};
 use crate::solver::build::thread_pool;
-use serde_json::json;
 use std::time::Instant;
 
 pub fn generate(args: &CaseArgs) -> Result<(), Failure> {
@@ -15,9 +14,9 @@ pub fn generate(args: &CaseArgs) -> Result<(), Failure> {
     let scene = thread_pool(case.run.threads).install(|| scene::build(&case))?;
     io::prepare_output(&case)?;
     io::sample::write(&case, &scene)?;
-    let mut summary = summary::head(&case, &scene);
-    summary["generate_wall_seconds"] = json!(t0.elapsed().as_secs_f64());
-    summary::write(&case, &summary)?;
+    let mut summary = Summary::head(&case, &scene);
+    summary.generate_wall_seconds = Some(t0.elapsed().as_secs_f64());
+    summary.write(&case)?;
     if !args.quiet {
         print_scene(&case, &scene);
         eprintln!("wrote {}", case.run.output.display());

@@ -11,9 +11,9 @@ use crate::fracture::FailureMode;
 use crate::geom::Vec2;
 use crate::io::atomic;
 use crate::io::record::Records;
+use crate::io::summary::StageSummary;
 use crate::solver::{Pair, Solver};
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 pub const FILE: &str = "checkpoint.json";
@@ -36,7 +36,6 @@ pub struct SolverState {
     work: f64,
     dissipated: f64,
     inflation: Option<(bool, f64)>,
-    platen_travel: f64,
     mass_scale: f64,
     motion: Vec<Motion>,
     /// Joint states `(damage, broken, mode)` (mode 0 none, 1 I, 2 II, 3 mixed); absent without
@@ -88,7 +87,6 @@ impl SolverState {
             work: s.ledger.work,
             dissipated: s.ledger.dissipated,
             inflation: s.inflation.as_ref().map(|i| (i.first, i.max_radius)),
-            platen_travel: s.platen_travel,
             mass_scale: s.mass_scale,
             motion: s.motion.clone(),
             joints: m.fracture.as_ref().map(|fr| {
@@ -130,7 +128,6 @@ impl SolverState {
             inf.first = first;
             inf.max_radius = r;
         }
-        s.platen_travel = self.platen_travel;
         s.mass_scale = self.mass_scale;
         s.joints_broken = self.joints_broken;
         (s.tri_mass_factor, s.weight_mass) = match self.selective {
@@ -163,7 +160,9 @@ pub struct Checkpoint {
     pub next_frame: Option<f64>,
     pub global_step: u64,
     /// Summary entries of the stages already finished.
-    pub stages_done: Vec<Value>,
+    pub stages_done: Vec<StageSummary>,
+    /// The stress–strain curve of the last finished compress stage (for the plot).
+    pub last_curve: Option<(String, Vec<(f64, f64)>)>,
 }
 
 /// A case's fingerprint: FNV-1a of the debug form of every setting that shapes the results.
@@ -199,7 +198,21 @@ pub struct Writer {
     pub path: PathBuf,
     pub fingerprint: String,
     pub stage: usize,
-    pub stages_done: Vec<Value>,
+    pub stages_done: Vec<StageSummary>,
+    pub last_curve: Option<(String, Vec<(f64, f64)>)>,
+}
+
+impl Writer {
+    /// A writer for `case`'s checkpoint in its output folder, before the first stage.
+    pub fn new(case: &Case) -> Writer {
+        Writer {
+            path: case.run.output.join(FILE),
+            fingerprint: fingerprint(case),
+            stage: 0,
+            stages_done: Vec::new(),
+            last_curve: None,
+        }
+    }
 }
 
 impl Saver for Writer {
@@ -216,6 +229,7 @@ impl Saver for Writer {
             next_frame: ctx.next_frame,
             global_step: ctx.global_step,
             stages_done: self.stages_done.clone(),
+            last_curve: self.last_curve.clone(),
         };
         let text = serde_json::to_vec(&cp)
             .map_err(|e| RunError::Other(format!("cannot encode the checkpoint: {e}")))?;
@@ -260,22 +274,29 @@ pub fn load_solver(
     Ok((cp.stage, cp.stage_state))
 }
 
+/// Where a restored run continues.
+pub struct Restored {
+    pub stage: usize,
+    pub stage_state: StageState,
+    pub next_frame: Option<f64>,
+    pub global_step: u64,
+    pub stages_done: Vec<StageSummary>,
+    pub last_curve: Option<(String, Vec<(f64, f64)>)>,
+}
+
 /// Puts a checkpoint's state into a freshly built solver and records.
-pub fn restore(
-    cp: Checkpoint,
-    s: &mut Solver,
-    records: &mut Records,
-) -> (usize, StageState, Option<f64>, u64, Vec<Value>) {
+pub fn restore(cp: Checkpoint, s: &mut Solver, records: &mut Records) -> Restored {
     cp.solver.restore(s);
     records.energy = cp.energy;
     records.bodies = cp.bodies;
     records.stress = cp.stress;
     records.frames = cp.frames;
-    (
-        cp.stage,
-        cp.stage_state,
-        cp.next_frame,
-        cp.global_step,
-        cp.stages_done,
-    )
+    Restored {
+        stage: cp.stage,
+        stage_state: cp.stage_state,
+        next_frame: cp.next_frame,
+        global_step: cp.global_step,
+        stages_done: cp.stages_done,
+        last_curve: cp.last_curve,
+    }
 }

@@ -1,18 +1,26 @@
-//! `fdem run`: generate the sample, then run the case's stages in order, writing frames, CSV
-//! files and `summary.json`.
+//! The protocol layer: a run's stages in order ([`run_case`]), each driven by
+//! [`stage::continue_stage`] under its kind's [`stage::Protocol`] (one file per kind), writing
+//! frames, CSV files, checkpoints and `summary.json` through [`crate::io`].
 
 pub mod breakage;
 pub mod checkpoint;
 pub mod checks;
+pub mod compress;
+pub mod dynamic;
 pub mod modulus;
 pub mod progress;
+pub mod relax;
+pub mod settle;
 pub mod stage;
+#[cfg(test)]
+mod stage_tests;
 
 use crate::case::Case;
 use crate::error::Failure;
-use crate::io::{self, record, summary};
+use crate::io::summary::Summary;
+use crate::io::{self, record};
+use crate::scene::Scene;
 use crate::solver::{build, Solver};
-use serde_json::json;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -41,7 +49,6 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
         }
         .into());
     }
-    let (quiet, resume) = (opts.quiet, opts.resume);
     let t0 = Instant::now();
     let scene = crate::scene::build(case)?;
     let mut solver = build::for_scene(case, &scene);
@@ -51,6 +58,55 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
         probe.set_motion(stage::stage_motion(&probe, st));
         stage::time_step(case, &probe, st)?;
     }
+    let history = body_history(case, &scene, &solver)?;
+    let checkpoint = if opts.resume {
+        Some(checkpoint::read(case, &case.run.output)?)
+    } else {
+        None
+    };
+    io::prepare_output(case)?;
+    io::sample::write(case, &scene)?;
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    let mut ctx = stage::Context {
+        case,
+        records: record::Records::new(&case.run.output, &case.run.name, &case.output.fields),
+        history,
+        interrupted: &INTERRUPTED,
+        domain: checks::Domain::of(&solver),
+        next_frame: (case.output.frame_every > 0.0).then_some(0.0),
+        global_step: 0,
+        progress: progress::Progress::new(opts.quiet),
+        interrupt_at: opts.interrupt_at,
+    };
+    let mut writer = checkpoint::Writer::new(case);
+    let mut summary = Summary::head(case, &scene);
+    if solver.model.fracture.is_some() {
+        // split breakable bodies: three nodes per triangle
+        summary.nodes = solver.model.x.len();
+        summary.joints = solver.model.joints();
+    }
+    let outcome = run_stages(case, &mut solver, &mut ctx, &mut writer, checkpoint);
+    // last frame (unless one was just taken at this time, or the run was interrupted)
+    if !matches!(outcome, Err(Failure::Interrupted))
+        && ctx.records.frames.last().map(|f| f.0) != Some(solver.time)
+    {
+        ctx.records.frame(&solver)?;
+    }
+    summary.stages = writer.stages_done.clone();
+    summary.total_wall_seconds = Some(t0.elapsed().as_secs_f64());
+    if let Err(e) = &outcome {
+        summary.error = Some(e.to_string());
+    }
+    ctx.records
+        .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
+    summary.fracture = breakage::summary(&solver);
+    results(case, &writer, &mut summary)?;
+    summary.write(case)?;
+    outcome
+}
+
+/// The bodies listed in `output.body_history`, by index.
+fn body_history(case: &Case, scene: &Scene, solver: &Solver) -> Result<Vec<usize>, Failure> {
     let mut history = Vec::new();
     for n in &case.output.body_history {
         match solver.model.body_index(n) {
@@ -65,127 +121,72 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
             }
         }
     }
-    let checkpoint = if resume {
-        Some(checkpoint::read(case, &case.run.output)?)
-    } else {
-        None
-    };
-    io::prepare_output(case)?;
-    io::sample::write(case, &scene)?;
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    Ok(history)
+}
 
-    let mut ctx = stage::Context {
-        case,
-        records: record::Records::new(&case.run.output, &case.run.name, &case.output.fields),
-        history,
-        interrupted: &INTERRUPTED,
-        domain: checks::Domain::of(&solver),
-        next_frame: (case.output.frame_every > 0.0).then_some(0.0),
-        global_step: 0,
-        progress: progress::Progress::new(quiet),
-        interrupt_at: opts.interrupt_at,
-    };
-    let mut writer = checkpoint::Writer {
-        path: case.run.output.join(checkpoint::FILE),
-        fingerprint: checkpoint::fingerprint(case),
-        stage: 0,
-        stages_done: Vec::new(),
-    };
-    let mut summary = summary::head(case, &scene);
-    if solver.model.fracture.is_some() {
-        // split breakable bodies: three nodes per triangle
-        summary["nodes"] = json!(solver.model.x.len());
-        summary["joints"] = json!(solver.model.joints());
-    }
+/// Runs the stages from the first (or from the checkpoint's stage), recording each finished
+/// stage's summary in `writer`.
+fn run_stages(
+    case: &Case,
+    solver: &mut Solver,
+    ctx: &mut stage::Context,
+    writer: &mut checkpoint::Writer,
+    checkpoint: Option<checkpoint::Checkpoint>,
+) -> Result<(), Failure> {
     let mut resumed = None;
     match checkpoint {
         Some(cp) => {
-            let (stage, st, next_frame, global_step, done) =
-                checkpoint::restore(cp, &mut solver, &mut ctx.records);
-            ctx.next_frame = next_frame;
-            ctx.global_step = global_step;
-            writer.stage = stage;
-            writer.stages_done = done;
-            resumed = Some(st);
+            let r = checkpoint::restore(cp, solver, &mut ctx.records);
+            ctx.next_frame = r.next_frame;
+            ctx.global_step = r.global_step;
+            writer.stage = r.stage;
+            writer.stages_done = r.stages_done;
+            writer.last_curve = r.last_curve;
+            resumed = Some(r.stage_state);
             ctx.progress.line(&format!(
-                "resuming stage {} at step {global_step}",
-                case.stages[stage].name
+                "resuming stage {} at step {}",
+                case.stages[r.stage].name, r.global_step
             ));
         }
-        None => ctx.records.frame(&solver)?,
+        None => ctx.records.frame(solver)?,
     }
-    let mut outcome = Ok(());
     for (i, st) in case.stages.iter().enumerate().skip(writer.stage) {
         writer.stage = i;
-        let result = match resumed.take() {
-            Some(state) => stage::continue_stage(&mut solver, st, &mut ctx, state, &mut writer),
-            None => stage::run_stage(&mut solver, st, &mut ctx, &mut writer),
+        let done = match resumed.take() {
+            Some(state) => stage::continue_stage(solver, st, ctx, state, writer)?,
+            None => stage::run_stage(solver, st, ctx, writer)?,
         };
-        match result {
-            Ok(v) => {
-                ctx.progress.line(&format!(
-                    "stage {}: {} steps, ended by {}, {:.1} s",
-                    st.name,
-                    v["steps"],
-                    v["ended_by"].as_str().unwrap_or(""),
-                    v["wall_seconds"].as_f64().unwrap_or(0.0)
-                ));
-                writer.stages_done.push(v);
-            }
-            Err(e) => {
-                outcome = Err(e);
-                break;
-            }
+        let v = &done.summary;
+        ctx.progress.line(&format!(
+            "stage {}: {} steps, ended by {}, {:.1} s",
+            st.name, v.steps, v.ended_by, v.wall_seconds
+        ));
+        if let Some(curve) = done.curve {
+            writer.last_curve = Some((st.name.clone(), curve));
         }
+        writer.stages_done.push(done.summary);
     }
-    // last frame (unless one was just taken at this time, or the run was interrupted)
-    if !matches!(outcome, Err(Failure::Interrupted))
-        && ctx.records.frames.last().map(|f| f.0) != Some(solver.time)
-    {
-        ctx.records.frame(&solver)?;
+    Ok(())
+}
+
+/// The run's results from its last compress stage: modulus and K0 in the summary, and the
+/// stress–strain plot.
+fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
+    let Some(last) = writer
+        .stages_done
+        .iter()
+        .rev()
+        .find(|s| s.compress.is_some())
+    else {
+        return Ok(());
+    };
+    let c = last.compress.as_ref().expect("a compress stage");
+    summary.constrained_modulus = Some(c.constrained_modulus);
+    summary.k0 = Some(c.k0);
+    if let Some((name, pts)) = writer.last_curve.as_ref().filter(|(n, _)| *n == last.name) {
+        let fit = modulus::fit(pts).map(|f| (f.modulus, f.intercept, f.strain_lo, f.strain_hi));
+        let title = format!("{}: stage {name}", case.run.name);
+        io::plot::stress_strain_png(&case.run.output.join("stress_strain.png"), &title, pts, fit)?;
     }
-    let stages = &writer.stages_done;
-    summary["stages"] = json!(stages);
-    summary["total_wall_seconds"] = json!(t0.elapsed().as_secs_f64());
-    if let Err(e) = &outcome {
-        summary["error"] = json!(e.to_string());
-    }
-    ctx.records
-        .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
-    if let Some(b) = breakage::summary(&solver) {
-        summary["fracture"] = b;
-    }
-    if let Some(st) = stages.iter().rev().find(|s| s["kind"] == "compress") {
-        summary["constrained_modulus"] = st["constrained_modulus"].clone();
-        summary["k0"] = st["k0"].clone();
-        if let Some(curve) = st["curve"].as_array() {
-            let pts: Vec<(f64, f64)> = curve
-                .iter()
-                .filter_map(|p| Some((p[0].as_f64()?, p[1].as_f64()?)))
-                .collect();
-            let fit =
-                modulus::fit(&pts).map(|f| (f.modulus, f.intercept, f.strain_lo, f.strain_hi));
-            let title = format!(
-                "{}: stage {}",
-                case.run.name,
-                st["name"].as_str().unwrap_or("")
-            );
-            io::plot::stress_strain_png(
-                &case.run.output.join("stress_strain.png"),
-                &title,
-                &pts,
-                fit,
-            )?;
-        }
-    }
-    // the curve was carried for the plot only
-    if let Some(arr) = summary["stages"].as_array_mut() {
-        for st in arr {
-            if let Some(o) = st.as_object_mut() {
-                o.remove("curve");
-            }
-        }
-    }
-    summary::write(case, &summary)?;
-    outcome
+    Ok(())
 }

@@ -1,71 +1,25 @@
-//! One stage: its motions, its time step, the step loop with checks, records and stop criteria.
+//! One stage: the driver loop every stage kind shares, and the [`Protocol`] each kind follows
+//! (one file per kind: [`super::settle`], [`super::relax`], [`super::compress`],
+//! [`super::dynamic`]).
 //!
-//! * `settle` — the walls hold; the particles grow from their shrunken size to the inflated one
-//!   (eq. 21) over `inflation_steps` steps (reference and current geometry scaled together, so
-//!   growth itself strains nothing; growth pauses while an overlap is deeper than
-//!   [`GROWTH_PAUSE_DEPTH`] of its triangles' altitude), velocities are reset every `velocity_reset_every` steps, and
-//!   the stage ends when the deepest overlap relative to its particle's diameter is below
-//!   `until_max_overlap`.
-//! * `relax` — the top platen is lifted clear of the sample; by default under kinetic damping
-//!   (all velocities zeroed whenever the kinetic energy passes a peak, so that particles thrown
-//!   up by the released stresses stop instead of flying for tens of ms); the stage ends when the
-//!   peak kinetic energy of a reset-to-reset cycle (without kinetic damping: the largest of a
-//!   100-step window) falls below `until_kinetic_ratio` × the stage's peak.
-//! * `compress` — bottom, left, right fixed; the top platen is first lowered onto the sample's
-//!   highest point, then moves down at `platen_velocity` until `until_strain`.
-//! * `dynamic` — the bodies' own motions with the stage's overrides, for `duration` or
-//!   `max_steps`.
+//! The driver owns what is common: the motions, the inertia and the time step of the stage, the
+//! solver modes (restored on every exit path), kinetic damping, velocity resets, the stability
+//! checks, the records and frames, checkpoints and interruption, and the stage's summary. A kind
+//! only says how it begins, what it does before and after each step, when it is done, how it
+//! ends, and what it adds to the summary. A new stage kind is a new file and one arm in
+//! [`KindState::begin`].
 
 use super::checks::{self, Domain};
+use super::{compress, dynamic, relax, settle};
 use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
 use crate::error::Failure;
-use crate::io::record::{num, Records};
+use crate::io::record::Records;
+use crate::io::summary::{PhaseSeconds, StageSummary};
 use crate::scene::BodyKind;
 use crate::solver::{timestep, Solver, StepSettings};
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
-use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
-/// Settle: growth also pauses while an overlap is deeper than this share of the smaller
-/// triangle's altitude (the contact force must stay on the rising side of the potential).
-pub const GROWTH_PAUSE_DEPTH: f64 = 0.1;
-/// Settle: local damping once the particles have their full size (the light damping of the
-/// growth lets them rearrange; what is left is to push the last overlaps apart and come to rest).
-pub const POST_GROWTH_DAMPING: f64 = 0.7;
-/// Relax: steps between two looks at the kinetic energy (the stop criterion compares the largest
-/// kinetic energy of each such window with the stage's peak).
-const RELAX_WINDOW: u64 = 100;
-/// Steps between two looks at the overlap during growth.
-const GROWTH_CHECK_EVERY: u64 = 10;
-/// Settle: the time step of the growing particles is re-evaluated each time their scale has grown
-/// by this factor (it is the critical step of the geometry at the start of each such interval,
-/// and the limits only grow with the size).
-const GROWTH_DT_INTERVAL: f64 = 1.02;
-
-/// Settle: the step while the particles grow, from the critical step of the current (scaled)
-/// geometry. It does not simply scale with the size: an element's $\omega$ falls as $1/s$ but its
-/// viscous rate $c$ as $1/s^2$ ([`crate::fem::element_limit`]), so the limit of a heavily damped
-/// triangle falls as $s^2$ (at a fifth of the size, 25× shorter instead of 5×).
-fn growth_dt(case: &Case, s: &Solver, stage: &Stage, full: f64) -> f64 {
-    let crit = timestep::critical(s).min();
-    if crit.is_finite() {
-        full.min(safety(case, stage) * crit)
-    } else {
-        full
-    }
-}
-
-/// The stage's safety factor: its own `safety`, else `solver.safety`.
-fn safety(case: &Case, stage: &Stage) -> f64 {
-    stage.safety.unwrap_or(case.solver.safety)
-}
-
-/// Which [`GROWTH_DT_INTERVAL`] the particle scale is in.
-fn growth_interval(scale: f64) -> i64 {
-    (scale.ln() / GROWTH_DT_INTERVAL.ln()).floor() as i64
-}
 
 /// What the rest of the run needs to know about the stages so far.
 pub struct Context<'a> {
@@ -78,28 +32,180 @@ pub struct Context<'a> {
     pub next_frame: Option<f64>,
     pub global_step: u64,
     pub progress: super::progress::Progress,
-    /// Act as if interrupted once this global step is reached (tests).
+    /// Act as if interrupted once this global step is reached ([`super::RunOptions`]).
     pub interrupt_at: Option<u64>,
 }
 
-/// The motions a stage gives the bodies.
+/// The solver modes a stage runs in. Set at the stage's start, back to [`Modes::DEFAULT`] on
+/// every exit path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Modes {
+    /// The surface-aware contact potential (packing: deep overlaps find no valleys).
+    pub surface_potential: bool,
+    /// Coulomb friction on.
+    pub friction: bool,
+    /// Joints soften and break (false: they hold elastically, as while packing).
+    pub joint_breakage: bool,
+}
+
+impl Modes {
+    /// The solver's modes outside any stage.
+    pub const DEFAULT: Modes = Modes {
+        surface_potential: false,
+        friction: true,
+        joint_breakage: true,
+    };
+
+    fn apply(self, s: &mut Solver) {
+        s.surface_potential = self.surface_potential;
+        s.friction = self.friction;
+        s.joint_breakage = self.joint_breakage;
+    }
+}
+
+/// How a stage ended (`ended_by` in summary.json).
+pub type EndedBy = &'static str;
+
+/// What a stage kind does; the driver ([`continue_stage`]) calls these in order:
+/// `prepare` once (also after a resume), then per step `before_step`, the solver step and
+/// `after_step`, until `after_step` says the stage is done or `max_steps` is reached; then
+/// `end` and `summarize` on a normal exit.
+pub trait Protocol {
+    /// The solver modes of this kind; `friction` is the stage's own key.
+    fn modes(&self, stage: &Stage) -> Modes;
+    /// Adjusts the step settings when the loop starts (also after a resume).
+    fn prepare(&self, _s: &Solver, _stage: &Stage, _set: &mut StepSettings) {}
+    /// Whether the driver tracks the kinetic energy of each step (beside kinetic damping).
+    fn tracks_kinetic_energy(&self) -> bool {
+        false
+    }
+    /// Before each step.
+    fn before_step(
+        &mut self,
+        _s: &mut Solver,
+        _cx: &mut StepCx,
+        _set: &mut StepSettings,
+    ) -> Result<(), Failure> {
+        Ok(())
+    }
+    /// After each step (and the driver's checks and records): `Some` when the stage is done.
+    fn after_step(
+        &mut self,
+        s: &mut Solver,
+        cx: &mut StepCx,
+        set: &StepSettings,
+    ) -> Option<EndedBy>;
+    /// After the last step of a normal exit, with the stage's inertia still in force.
+    fn end(&mut self, _s: &mut Solver, _cx: &mut StepCx) {}
+    /// The kind's own fields of the summary (after the modes and the inertia are restored); an
+    /// error if the stage did not reach its goal.
+    fn summarize(&self, s: &Solver, cx: &mut StepCx, out: &mut StageSummary)
+        -> Result<(), Failure>;
+}
+
+/// What a kind sees of the stage and the run while it steps.
+pub struct StepCx<'c, 'a> {
+    pub stage: &'c Stage,
+    pub ctx: &'c mut Context<'a>,
+    pub common: &'c mut Common,
+}
+
+/// What every stage carries from one step to the next.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Common {
+    /// The stage's full-size time step and the one in use (smaller while particles grow).
+    pub dt: f64,
+    pub step_dt: f64,
+    pub start_time: f64,
+    /// Total energy at the start (the energy check's reference) and the work done before it.
+    pub e_ref: f64,
+    pub work0: f64,
+    pub steps: u64,
+    /// Wall seconds spent on this stage before a resume.
+    pub wall_before: f64,
+    /// What selective mass scaling did, if the stage asked for it.
+    pub selective: Option<crate::solver::inertia::Selective>,
+    /// Largest kinetic energy of the stage so far (tracked under kinetic damping or when the
+    /// kind asks).
+    pub peak_ke: f64,
+    /// Kinetic damping: the kinetic energy after the last step, and the number of resets so far.
+    pub last_ke: f64,
+    pub resets: u64,
+    /// The largest kinetic energy since a kind last looked, and the peak of the kinetic-damping
+    /// cycle that ended at the last step.
+    pub window_ke: f64,
+    pub cycle_peak: Option<f64>,
+}
+
+/// The kind's own part of a stage's state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub enum KindState {
+    Settle(settle::Settle),
+    Relax(relax::Relax),
+    Compress(compress::Compress),
+    Dynamic(dynamic::Dynamic),
+}
+
+impl KindState {
+    /// The kind's own preparation at the start of a stage (after motions, inertia and the step
+    /// are set); may change the step in use.
+    fn begin(s: &mut Solver, stage: &Stage, ctx: &mut Context, common: &mut Common) -> Self {
+        let case = ctx.case;
+        match &stage.kind {
+            StageKind::Settle { .. } => KindState::Settle(settle::begin(s, case, stage, common)),
+            StageKind::Relax { .. } => KindState::Relax(relax::begin(s)),
+            StageKind::Compress { .. } => {
+                KindState::Compress(compress::begin(s, stage, &mut ctx.records, ctx.global_step))
+            }
+            StageKind::Dynamic { .. } => KindState::Dynamic(dynamic::Dynamic),
+        }
+    }
+
+    fn protocol(&mut self) -> &mut dyn Protocol {
+        match self {
+            KindState::Settle(k) => k,
+            KindState::Relax(k) => k,
+            KindState::Compress(k) => k,
+            KindState::Dynamic(k) => k,
+        }
+    }
+}
+
+/// Everything a stage carries from one step to the next: with the solver state, what a
+/// checkpoint needs to continue the stage exactly.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StageState {
+    pub common: Common,
+    pub kind: KindState,
+}
+
+impl StageState {
+    /// The time step in use.
+    pub fn step_dt(&self) -> f64 {
+        self.common.step_dt
+    }
+}
+
+/// The stage's safety factor: its own `safety`, else `solver.safety`.
+pub fn safety(case: &Case, stage: &Stage) -> f64 {
+    stage.safety.unwrap_or(case.solver.safety)
+}
+
+/// The motions a stage gives the bodies: each kind's walls, then the stage's own overrides.
 pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
     let m = &s.model;
     let mut motion: Vec<Motion> = m.bodies.iter().map(|b| b.motion).collect();
     for (i, b) in m.bodies.iter().enumerate() {
-        match (&stage.kind, b.kind, b.name.as_str()) {
-            (StageKind::Settle { .. } | StageKind::Relax { .. }, BodyKind::Wall, _) => {
-                motion[i] = Motion::Fixed
-            }
-            (
-                StageKind::Compress {
-                    platen_velocity, ..
-                },
-                BodyKind::Wall,
-                "top",
-            ) => motion[i] = Motion::Velocity([0.0, -platen_velocity]),
-            (StageKind::Compress { .. }, BodyKind::Wall, _) => motion[i] = Motion::Fixed,
-            _ => {}
+        if !matches!(b.kind, BodyKind::Wall) {
+            continue;
+        }
+        let wall = match &stage.kind {
+            StageKind::Settle { .. } | StageKind::Relax { .. } => Some(Motion::Fixed),
+            StageKind::Compress { .. } => Some(compress::wall_motion(stage, &b.name)),
+            StageKind::Dynamic { .. } => None,
+        };
+        if let Some(w) = wall {
+            motion[i] = w;
         }
     }
     for (name, mo) in &stage.motion {
@@ -124,85 +230,6 @@ pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure>
     }
 }
 
-fn extent(s: &Solver, body: usize, axis: usize) -> (f64, f64) {
-    let b = &s.model.bodies[body];
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for n in b.nodes.clone() {
-        let v = s.model.x[n as usize][axis];
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    (lo, hi)
-}
-
-/// Highest point of the free bodies.
-fn sample_top(s: &Solver) -> f64 {
-    s.free_nodes
-        .iter()
-        .map(|&n| s.model.x[n as usize][1])
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
-/// The compress stage's platen and box: body indices, box width and the sample height at the
-/// start of the stage.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-pub struct Platen {
-    pub top: usize,
-    pub bottom: usize,
-    pub left: usize,
-    pub right: usize,
-    pub width: f64,
-    pub h0: f64,
-}
-
-/// Everything a stage carries from one step to the next: with the solver state, what a
-/// checkpoint needs to continue the stage exactly.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct StageState {
-    /// The stage's full-size time step and the one in use (smaller while particles grow).
-    pub dt: f64,
-    pub step_dt: f64,
-    pub platen: Option<Platen>,
-    /// Settle: current particle scale and per-step growth factor, while growing.
-    pub growth: Option<(f64, f64)>,
-    pub paused: bool,
-    pub start_time: f64,
-    pub peak_ke: f64,
-    pub e_ref: f64,
-    pub work0: f64,
-    pub steps: u64,
-    pub last_stress: (f64, f64, f64),
-    pub curve: Vec<(f64, f64)>,
-    /// Wall seconds spent on this stage before a resume.
-    pub wall_before: f64,
-    /// What selective mass scaling did, if the stage asked for it.
-    #[serde(default)]
-    pub selective: Option<crate::solver::inertia::Selective>,
-    /// Kinetic damping: the kinetic energy after the last step, and the number of resets so far.
-    #[serde(default)]
-    pub last_ke: f64,
-    #[serde(default)]
-    pub resets: u64,
-    /// Relax: the largest kinetic energy since the stop criterion last looked, and the peak of
-    /// the kinetic-damping cycle that ended at the last step.
-    #[serde(default)]
-    pub window_ke: f64,
-    #[serde(default)]
-    pub cycle_peak: Option<f64>,
-}
-
-/// Runs one stage; returns its summary entry.
-pub fn run_stage(
-    s: &mut Solver,
-    stage: &Stage,
-    ctx: &mut Context,
-    saver: &mut dyn Saver,
-) -> Result<Value, Failure> {
-    let st = begin_stage(s, stage, ctx)?;
-    continue_stage(s, stage, ctx, st, saver)
-}
-
 /// Writes checkpoints (the run driver implements it; `()` writes none).
 pub trait Saver {
     fn save(&mut self, s: &Solver, stage: &StageState, ctx: &Context) -> Result<(), Failure>;
@@ -214,376 +241,279 @@ impl Saver for () {
     }
 }
 
+/// What a finished stage hands back: its summary entry, and the stress–strain curve of a
+/// compress stage (for the plot).
+pub struct Finished {
+    pub summary: StageSummary,
+    pub curve: Option<Vec<(f64, f64)>>,
+}
+
+/// Runs one stage.
+pub fn run_stage(
+    s: &mut Solver,
+    stage: &Stage,
+    ctx: &mut Context,
+    saver: &mut dyn Saver,
+) -> Result<Finished, Failure> {
+    let st = begin_stage(s, stage, ctx)?;
+    continue_stage(s, stage, ctx, st, saver)
+}
+
 /// Sets up a stage: motions, mass scaling, time step, and the kind's own preparation.
 pub fn begin_stage(
     s: &mut Solver,
     stage: &Stage,
     ctx: &mut Context,
 ) -> Result<StageState, Failure> {
-    let case = ctx.case;
     s.set_motion(stage_motion(s, stage));
     let selective = s.set_inertia(stage.mass_scaling, stage.selective_mass_scaling);
-    let dt = time_step(case, s, stage)?;
-    let idx = |s: &Solver, n: &str| s.model.body_index(n);
-    let mut platen = None;
-    let mut growth: Option<(f64, f64)> = None;
-    let mut growth_step = None;
-    match &stage.kind {
-        StageKind::Relax { .. } => {
-            if let Some(t) = idx(s, "top") {
-                let gap = 0.05 * (extent(s, t, 1).1 - extent(s, t, 1).0).max(1e-3);
-                let lift = (sample_top(s) - extent(s, t, 1).0).max(0.0) + gap;
-                s.translate_body(t, [0.0, lift]);
-            }
-        }
-        StageKind::Compress { .. } => {
-            let (t, b, l, r) = (
-                idx(s, "top").unwrap(),
-                idx(s, "bottom").unwrap(),
-                idx(s, "left").unwrap(),
-                idx(s, "right").unwrap(),
-            );
-            let drop = extent(s, t, 1).0 - sample_top(s);
-            if drop > 0.0 && sample_top(s).is_finite() {
-                s.translate_body(t, [0.0, -drop]);
-            }
-            let width = extent(s, r, 0).0 - extent(s, l, 0).1;
-            let h0 = extent(s, t, 1).0 - extent(s, b, 1).1;
-            platen = Some(Platen {
-                top: t,
-                bottom: b,
-                left: l,
-                right: r,
-                width,
-                h0,
-            });
-            ctx.records.stress = "step,time,strain,stress,lateral_stress\n".into();
-        }
-        StageKind::Settle { .. } => {
-            if let Some(n) = stage.inflation_steps.filter(|&n| n > 0) {
-                if let Some(lambda) = s.inflation.as_ref().map(|i| i.lambda) {
-                    let s0 = 1.0 / lambda;
-                    s.scale_particles(s0);
-                    growth = Some((s0, lambda.powf(1.0 / n as f64)));
-                    growth_step = Some(growth_dt(case, s, stage, dt));
-                }
-            }
-        }
-        StageKind::Dynamic { .. } => {}
-    }
-    s.platen_travel = 0.0;
-    let mut st = StageState {
+    let dt = time_step(ctx.case, s, stage)?;
+    let mut common = Common {
         dt,
-        step_dt: growth_step.unwrap_or(dt),
-        platen,
-        growth,
-        paused: false,
+        step_dt: dt,
         start_time: s.time,
-        peak_ke: 0.0,
-        e_ref: checks::total_energy(s),
+        e_ref: 0.0,
         work0: s.ledger.work,
         steps: 0,
-        last_stress: (0.0, 0.0, 0.0),
-        curve: Vec::new(),
         wall_before: 0.0,
         selective,
+        peak_ke: 0.0,
         last_ke: 0.0,
         resets: 0,
         window_ke: 0.0,
         cycle_peak: None,
     };
-    if platen.is_some() {
-        st.last_stress = record_stress(s, &mut st, ctx);
-    }
-    Ok(st)
+    let kind = KindState::begin(s, stage, ctx, &mut common);
+    common.e_ref = checks::total_energy(s);
+    Ok(StageState { common, kind })
 }
 
-/// One row of stress_strain.csv: strain = platen travel / h0, stress = vertical force on the
-/// platen / width, lateral stress = mean side-wall normal force / current height.
-fn record_stress(s: &Solver, st: &mut StageState, ctx: &mut Context) -> (f64, f64, f64) {
-    let p = st.platen.expect("compress stage");
-    let f = s.body_forces();
-    let disp = s.platen_travel;
-    let strain = disp / p.h0;
-    let stress = f[p.top][1] / p.width;
-    let lateral = 0.5 * (f[p.right][0] - f[p.left][0]) / (p.h0 - disp);
-    let _ = writeln!(
-        ctx.records.stress,
-        "{},{},{},{},{}",
-        ctx.global_step,
-        num(s.time),
-        num(strain),
-        num(stress),
-        num(lateral)
-    );
-    st.curve.push((strain, stress));
-    (strain, stress, lateral)
-}
-
-/// Steps a stage from `st` to its end.
+/// Steps a stage from `st` to its end. The solver's modes and inertia are restored on every exit
+/// path, an error or an interruption included.
 pub fn continue_stage(
     s: &mut Solver,
     stage: &Stage,
     ctx: &mut Context,
     mut st: StageState,
     saver: &mut dyn Saver,
-) -> Result<Value, Failure> {
-    let case = ctx.case;
+) -> Result<Finished, Failure> {
     let wall0 = Instant::now();
     let timers0 = s.timers;
+    st.kind.protocol().modes(stage).apply(s);
+    ctx.progress.start_stage(&stage.name, stage.max_steps);
+    let outcome = drive(s, stage, ctx, &mut st, saver, wall0);
+    if outcome.is_ok() {
+        let mut cx = StepCx {
+            stage,
+            ctx: &mut *ctx,
+            common: &mut st.common,
+        };
+        st.kind.protocol().end(s, &mut cx);
+    }
+    ctx.progress.finish();
+    s.set_inertia(1.0, 0.0);
+    Modes::DEFAULT.apply(s);
+    let (ended_by, set) = outcome?;
+    let wall = st.common.wall_before + wall0.elapsed().as_secs_f64();
+    let mut out = base_summary(s, stage, &st.common, &set, ended_by, wall, timers0);
+    let mut cx = StepCx {
+        stage,
+        ctx,
+        common: &mut st.common,
+    };
+    st.kind.protocol().summarize(s, &mut cx, &mut out)?;
+    let curve = match &st.kind {
+        KindState::Compress(c) => Some(c.curve.clone()),
+        _ => None,
+    };
+    Ok(Finished {
+        summary: out,
+        curve,
+    })
+}
+
+/// The step loop: returns how the stage ended and its last step settings.
+fn drive(
+    s: &mut Solver,
+    stage: &Stage,
+    ctx: &mut Context,
+    st: &mut StageState,
+    saver: &mut dyn Saver,
+    wall0: Instant,
+) -> Result<(EndedBy, StepSettings), Failure> {
+    let case = ctx.case;
     let track = case.output.energy_every > 0;
-    let gravity = [
-        stage.gravity[0] / stage.mass_scaling,
-        stage.gravity[1] / stage.mass_scaling,
-    ];
     let mut set = StepSettings {
-        dt: st.step_dt,
-        gravity,
+        dt: st.common.step_dt,
+        gravity: [
+            stage.gravity[0] / stage.mass_scaling,
+            stage.gravity[1] / stage.mass_scaling,
+        ],
         track_energy: track,
         measure: false,
         local_damping: stage.local_damping,
     };
-    let grows = stage.inflation_steps.is_some_and(|n| n > 0) && s.inflation.is_some();
-    if matches!(stage.kind, StageKind::Settle { .. }) && grows && st.growth.is_none() {
-        set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING); // resumed after growth
-    }
-    // packing (settle) uses the surface-aware potential: its deep overlaps find no valleys
-    s.surface_potential = matches!(stage.kind, StageKind::Settle { .. });
-    s.friction = stage.friction;
-    // packing (inflation of the shrunken sample, with deep transient overlaps) is a procedure, not
-    // a load: joints hold there; particles break only in compress and dynamic stages
-    s.joint_breakage = !matches!(
-        stage.kind,
-        StageKind::Settle { .. } | StageKind::Relax { .. }
-    );
-    let mut ended_by = "max_steps";
-    ctx.progress.start_stage(&stage.name, stage.max_steps);
+    st.kind.protocol().prepare(s, stage, &mut set);
+    let kinetic = st.kind.protocol().tracks_kinetic_energy() || stage.kinetic_damping;
     loop {
-        if st.growth.is_some() && st.steps.is_multiple_of(GROWTH_CHECK_EVERY) {
-            st.paused = checks::max_depth_ratio(s) > GROWTH_PAUSE_DEPTH;
-            if std::env::var_os("FDEM_DEBUG").is_some() && st.steps.is_multiple_of(5000) {
-                let (ratio, w) = checks::deepest_pair(s);
-                eprintln!(
-                    "debug: step {} scale {:?} ratio {ratio:.3} pair {:?}",
-                    st.steps,
-                    st.growth.map(|g| g.0),
-                    w.map(|(a, b)| (checks::where_tri(s, a), checks::where_tri(s, b)))
-                );
-            }
+        {
+            let mut cx = StepCx {
+                stage,
+                ctx: &mut *ctx,
+                common: &mut st.common,
+            };
+            st.kind.protocol().before_step(s, &mut cx, &mut set)?;
         }
-        if let (Some((scale, k)), false) = (st.growth, st.paused) {
-            let next = (scale * k).min(1.0);
-            s.scale_particles(next / scale);
-            if growth_interval(next) != growth_interval(scale) {
-                set.dt = growth_dt(case, s, stage, st.dt);
-            }
-            st.growth = if next >= 1.0 { None } else { Some((next, k)) };
-            if st.growth.is_none() {
-                // full size: displacements count from here; from rest, the packing is damped
-                // with POST_GROWTH_DAMPING while the last overlaps are pushed apart
-                s.model.x_ref = s.model.x.clone();
-                s.reset_velocities();
-                set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING);
-                set.dt = st.dt;
-                st.e_ref = checks::total_energy(s);
-            }
-        }
-        st.step_dt = set.dt;
+        st.common.step_dt = set.dt;
         set.measure = track && ctx.global_step.is_multiple_of(case.output.energy_every);
         s.step(&set);
-        st.steps += 1;
+        st.common.steps += 1;
         ctx.global_step += 1;
-        if let StageKind::Compress {
-            platen_velocity, ..
-        } = stage.kind
-        {
-            s.platen_travel += platen_velocity * set.dt;
-        }
         if let Some((t, j)) = s.inverted {
-            return Err(checks::located(
-                s,
-                stage,
-                format!("inverted element (J = {j:.3e})"),
-                checks::where_tri(s, t),
-            )
-            .into());
+            let msg = format!("inverted element (J = {j:.3e})");
+            return Err(checks::located(s, stage, msg, checks::where_tri(s, t)).into());
         }
-        if stage.velocity_reset_every > 0 && st.steps.is_multiple_of(stage.velocity_reset_every) {
+        let steps = st.common.steps;
+        if stage.velocity_reset_every > 0 && steps.is_multiple_of(stage.velocity_reset_every) {
             s.reset_velocities();
         }
-        let relaxing = matches!(stage.kind, StageKind::Relax { .. });
-        if relaxing || stage.kinetic_damping {
-            let ke = crate::solver::energy::kinetic(s);
-            st.peak_ke = st.peak_ke.max(ke);
-            if !stage.kinetic_damping {
-                st.window_ke = st.window_ke.max(ke); // the criterion's window (see below)
-            }
-            if stage.kinetic_damping && ke < st.last_ke {
-                // the kinetic energy passed a peak: stop everything there (theory.md §5.4); the
-                // relax criterion looks at the peaks of these cycles
-                st.cycle_peak = Some(st.last_ke);
-                s.reset_velocities();
-                st.resets += 1;
-                st.last_ke = 0.0;
-            } else {
-                st.last_ke = ke;
-            }
+        if kinetic {
+            kinetic_damping(s, stage, &mut st.common);
         }
-        if st.steps.is_multiple_of(case.solver.check_every) {
-            checks::check(
-                s,
+        if steps.is_multiple_of(case.solver.check_every) {
+            let work = s.ledger.work - st.common.work0;
+            let growing = matches!(&st.kind, KindState::Settle(k) if k.growth.is_some());
+            checks::check(s, stage, &ctx.domain, st.common.e_ref, work, growing)?;
+        }
+        record(s, stage, ctx, steps)?;
+        let done = {
+            let mut cx = StepCx {
                 stage,
-                &ctx.domain,
-                st.e_ref,
-                s.ledger.work - st.work0,
-                st.growth.is_some(),
-            )?;
-        }
-        if let Some((t, row)) = s.last_energy.take() {
-            ctx.records.energy_row(ctx.global_step - 1, t, &row);
-        }
-        if !ctx.history.is_empty() && st.steps.is_multiple_of(stage.record_every) {
-            let hist = ctx.history.clone();
-            ctx.records.body_rows(s, ctx.global_step, &hist);
-        }
-        if let Some(t) = ctx.next_frame {
-            if s.time >= t {
-                ctx.records.frame(s)?;
-                ctx.next_frame = Some(t + case.output.frame_every);
-            }
-        }
-        let done = match &stage.kind {
-            StageKind::Settle { until_max_overlap } => {
-                st.growth.is_none()
-                    && st.steps.is_multiple_of(100)
-                    && checks::max_relative_overlap(s) < *until_max_overlap
-            }
-            StageKind::Relax {
-                until_kinetic_ratio,
-            } => {
-                // under kinetic damping, the peak of each reset-to-reset cycle (the energy is
-                // zero right after a reset, so a sample of it says nothing); otherwise the
-                // largest kinetic energy of each RELAX_WINDOW steps
-                let probe = if stage.kinetic_damping {
-                    st.cycle_peak.take()
-                } else if st.steps.is_multiple_of(RELAX_WINDOW) {
-                    Some(std::mem::take(&mut st.window_ke))
-                } else {
-                    None
-                };
-                probe.is_some_and(|e| {
-                    st.steps >= 1000 && st.peak_ke > 0.0 && e < until_kinetic_ratio * st.peak_ke
-                })
-            }
-            StageKind::Compress { until_strain, .. } => {
-                if st.steps.is_multiple_of(stage.record_every) {
-                    st.last_stress = record_stress(s, &mut st, ctx);
-                }
-                s.platen_travel / st.platen.unwrap().h0 >= *until_strain
-            }
-            StageKind::Dynamic { duration: Some(d) } => s.time - st.start_time >= d - 0.5 * set.dt,
-            StageKind::Dynamic { duration: None } => false,
-        };
-        if done {
-            ended_by = match stage.kind {
-                StageKind::Compress { .. } => "until_strain",
-                StageKind::Dynamic { .. } => "duration",
-                _ => "criterion",
+                ctx: &mut *ctx,
+                common: &mut st.common,
             };
-            break;
+            st.kind.protocol().after_step(s, &mut cx, &set)
+        };
+        if let Some(why) = done {
+            return Ok((why, set));
         }
-        if st.steps >= stage.max_steps {
-            break;
+        if steps >= stage.max_steps {
+            return Ok(("max_steps", set));
         }
-        let every = case.output.checkpoint_every;
-        let interrupted =
-            ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
-        if every > 0 && (ctx.global_step.is_multiple_of(every) || interrupted) {
-            st.wall_before += wall0.elapsed().as_secs_f64();
-            saver.save(s, &st, ctx)?;
-            st.wall_before -= wall0.elapsed().as_secs_f64();
-        }
-        if interrupted {
-            return Err(Failure::Interrupted);
-        }
-        ctx.progress
-            .update(st.steps, s.time, st.growth.map(|g| g.0));
+        checkpoint_or_interrupt(s, ctx, st, saver, wall0)?;
+        let scale = match &st.kind {
+            KindState::Settle(k) => k.growth.map(|g| g.0),
+            _ => None,
+        };
+        ctx.progress.update(steps, s.time, scale);
     }
-    if matches!(stage.kind, StageKind::Settle { .. }) {
-        s.reset_velocities(); // the next stage starts from rest, as after the paper's resets
+}
+
+/// Kinetic energy bookkeeping after a step: the stage's peak, the window a kind looks at, and
+/// under kinetic damping the reset at each peak (all velocities zeroed where the kinetic energy
+/// passed a maximum; `docs/theory.md` §5.4).
+fn kinetic_damping(s: &mut Solver, stage: &Stage, c: &mut Common) {
+    let ke = crate::solver::energy::kinetic(s);
+    c.peak_ke = c.peak_ke.max(ke);
+    if !stage.kinetic_damping {
+        c.window_ke = c.window_ke.max(ke);
     }
-    if st.platen.is_some() && !st.steps.is_multiple_of(stage.record_every) {
-        st.last_stress = record_stress(s, &mut st, ctx);
+    if stage.kinetic_damping && ke < c.last_ke {
+        c.cycle_peak = Some(c.last_ke);
+        s.reset_velocities();
+        c.resets += 1;
+        c.last_ke = 0.0;
+    } else {
+        c.last_ke = ke;
     }
-    ctx.progress.finish();
-    s.set_inertia(1.0, 0.0);
-    s.surface_potential = false;
-    s.friction = true;
-    s.joint_breakage = true;
-    let wall = st.wall_before + wall0.elapsed().as_secs_f64();
+}
+
+/// The records of one step: energy row, body rows, frame.
+fn record(s: &mut Solver, stage: &Stage, ctx: &mut Context, steps: u64) -> Result<(), Failure> {
+    if let Some((t, row)) = s.last_energy.take() {
+        ctx.records.energy_row(ctx.global_step - 1, t, &row);
+    }
+    if !ctx.history.is_empty() && steps.is_multiple_of(stage.record_every) {
+        let hist = std::mem::take(&mut ctx.history);
+        ctx.records.body_rows(s, ctx.global_step, &hist);
+        ctx.history = hist;
+    }
+    if let Some(t) = ctx.next_frame {
+        if s.time >= t {
+            ctx.records.frame(s)?;
+            ctx.next_frame = Some(t + ctx.case.output.frame_every);
+        }
+    }
+    Ok(())
+}
+
+/// Writes a checkpoint every `checkpoint_every` global steps and on an interruption, then stops
+/// if interrupted.
+fn checkpoint_or_interrupt(
+    s: &Solver,
+    ctx: &mut Context,
+    st: &mut StageState,
+    saver: &mut dyn Saver,
+    wall0: Instant,
+) -> Result<(), Failure> {
+    let every = ctx.case.output.checkpoint_every;
+    let interrupted =
+        ctx.interrupted.load(Ordering::Relaxed) || ctx.interrupt_at == Some(ctx.global_step);
+    if every > 0 && (ctx.global_step.is_multiple_of(every) || interrupted) {
+        st.common.wall_before += wall0.elapsed().as_secs_f64();
+        saver.save(s, st, ctx)?;
+        st.common.wall_before -= wall0.elapsed().as_secs_f64();
+    }
+    if interrupted {
+        return Err(Failure::Interrupted);
+    }
+    Ok(())
+}
+
+/// The summary fields every stage has.
+fn base_summary(
+    s: &Solver,
+    stage: &Stage,
+    c: &Common,
+    set: &StepSettings,
+    ended_by: EndedBy,
+    wall: f64,
+    timers0: crate::solver::Timers,
+) -> StageSummary {
     let tris = s.active_tris.len() as f64;
     let t = s.timers;
     let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
-    let steps = st.steps;
-    let mut v = json!({
-        "name": stage.name,
-        "kind": stage.kind.word(),
-        "steps": steps,
-        "time_step": set.dt,
-        "sim_time": s.time - st.start_time,
-        "wall_seconds": wall,
-        "element_steps_per_second": if wall > 0.0 { tris * steps as f64 / wall } else { 0.0 },
-        "ended_by": ended_by,
-        "mass_scaling": stage.mass_scaling,
-        "selective_mass_scaling": st.selective,
-        "phase_seconds": {
-            "element": phase(t.element, timers0.element),
-            "detection": phase(t.detection, timers0.detection),
-            "contact": phase(t.contact, timers0.contact),
-            "integration": phase(t.integration, timers0.integration),
+    StageSummary {
+        name: stage.name.clone(),
+        kind: stage.kind.word().to_string(),
+        steps: c.steps,
+        time_step: set.dt,
+        sim_time: s.time - c.start_time,
+        wall_seconds: wall,
+        element_steps_per_second: if wall > 0.0 {
+            tris * c.steps as f64 / wall
+        } else {
+            0.0
         },
-        "contact_pairs": s.pairs.len(),
-        "detections": s.detections,
-    });
-    if stage.kinetic_damping {
-        v["kinetic_damping_resets"] = json!(st.resets);
+        ended_by: ended_by.to_string(),
+        mass_scaling: stage.mass_scaling,
+        selective_mass_scaling: c.selective,
+        phase_seconds: PhaseSeconds {
+            element: phase(t.element, timers0.element),
+            detection: phase(t.detection, timers0.detection),
+            contact: phase(t.contact, timers0.contact),
+            integration: phase(t.integration, timers0.integration),
+            joint: s
+                .model
+                .fracture
+                .as_ref()
+                .map(|_| phase(t.joint, timers0.joint)),
+        },
+        contact_pairs: s.pairs.len(),
+        detections: s.detections,
+        kinetic_damping_resets: stage.kinetic_damping.then_some(c.resets),
+        joints_broken: s.model.fracture.as_ref().map(|fr| fr.broken_count()),
+        settle: None,
+        compress: None,
     }
-    if let Some(fr) = &s.model.fracture {
-        v["phase_seconds"]["joint"] = json!(phase(t.joint, timers0.joint));
-        v["joints_broken"] = json!(fr.broken_count());
-    }
-    if let Some((scale, _)) = st.growth {
-        return Err(checks::located(
-            s,
-            stage,
-            format!(
-                "the particles reached only {:.1} % of their inflated size in max_steps = {} steps, a porosity of {:.3} instead of {:.3} (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps, or ask for a larger porosity if the packing has jammed",
-                100.0 * scale,
-                stage.max_steps,
-                case.sample.as_ref().map_or(f64::NAN, |sp| 1.0 - (1.0 - sp.porosity) * scale * scale),
-                case.sample.as_ref().map_or(f64::NAN, |sp| sp.porosity)
-            ),
-            "whole sample".into(),
-        )
-        .into());
-    }
-    if let StageKind::Settle { .. } = stage.kind {
-        v["max_relative_overlap"] = json!(checks::max_relative_overlap(s));
-        v["overlap_area_fraction"] = json!(checks::overlap_area_fraction(s));
-        if let Some(sp) = &case.sample {
-            v["porosity_settled"] = json!(checks::porosity(s, sp.width * sp.height));
-        }
-    }
-    if st.platen.is_some() {
-        let fit = super::modulus::fit(&st.curve);
-        v["constrained_modulus"] = json!(fit.as_ref().map(|f| f.modulus));
-        v["modulus_strain_range"] = json!(fit.as_ref().map(|f| [f.strain_lo, f.strain_hi]));
-        let ls = st.last_stress;
-        v["k0"] = json!(if ls.1.abs() > 0.0 { ls.2 / ls.1 } else { 0.0 });
-        v["final_stress"] = json!(ls.1);
-        v["final_lateral_stress"] = json!(ls.2);
-        v["final_strain"] = json!(ls.0);
-        v["curve"] = json!(st.curve.iter().map(|p| [p.0, p.1]).collect::<Vec<_>>());
-    }
-    Ok(v)
 }

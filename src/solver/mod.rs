@@ -125,8 +125,6 @@ pub struct Solver {
     /// Energy terms measured by the last step with `measure` set, and the time they belong to.
     pub last_energy: Option<(f64, energy::EnergyRow)>,
     pub inverted: Option<(u32, f64)>,
-    /// Platen displacement in the current compress stage (m).
-    pub platen_travel: f64,
     /// Use the surface-aware contact potential (zero on body outlines only, no force valleys at
     /// inner edges: robust for the deep overlaps of packing) instead of Munjiza's per-triangle one.
     pub surface_potential: bool,
@@ -191,7 +189,6 @@ impl Solver {
             inflation: None,
             last_energy: None,
             inverted: None,
-            platen_travel: 0.0,
             mass_scale: 1.0,
             tri_mass_factor: Vec::new(),
             weight_mass: None,
@@ -251,7 +248,6 @@ impl Solver {
             inflation: self.inflation.clone(),
             last_energy: None,
             inverted: None,
-            platen_travel: self.platen_travel,
             mass_scale: self.mass_scale,
             tri_mass_factor: self.tri_mass_factor.clone(),
             weight_mass: self.weight_mass.clone(),
