@@ -121,6 +121,52 @@ fn tiny_granular_stress_strain_matches_golden_file() {
     let d = Dir::new();
     tiny_case(&d);
     assert_matches_golden(&d, "tiny.toml", "2", "tiny_granular_stress_strain.csv");
+    assert_static_balance(&d);
+}
+
+/// Static balance of the tiny case's walls (`docs/theory.md` eq. 8.1): top + weight/width =
+/// bottom + wall shear. The walls carry a fifth of the load by friction here, so dropping the
+/// shear (or a sign of any wall) breaks it by 20 % or more. The sample is granular and loaded
+/// at a finite rate, so single rows scatter: over the second half of the curve the mean residual
+/// stays within 5 % of the platen stress and the median within 10 %.
+fn assert_static_balance(d: &Dir) {
+    let s = summary(d, "out");
+    let c = &s["stages"][2];
+    let (weight, width) = (
+        c["sample_weight"].as_f64().unwrap(),
+        c["box_width"].as_f64().unwrap(),
+    );
+    assert!(weight > 0.0 && width > 0.0);
+    let text = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (e, top, bottom, shear) = (
+        col("strain"),
+        col("stress"),
+        col("bottom_stress"),
+        col("wall_shear"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let end = rows.last().unwrap()[e];
+    let mut res: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[e] >= 0.5 * end)
+        .map(|r| (r[top] + weight / width - r[bottom] - r[shear]) / r[top])
+        .collect();
+    assert!(res.len() > 20, "{} rows", res.len());
+    let mean = res.iter().sum::<f64>() / res.len() as f64;
+    res.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
+    let median = res[res.len() / 2].abs();
+    assert!(mean.abs() < 0.05, "mean residual {mean}");
+    assert!(median < 0.1, "median residual {median}");
+    let carried = rows.last().unwrap()[shear] / rows.last().unwrap()[top];
+    assert!(
+        carried > 0.1,
+        "the walls carry {carried} of the load: the test is not sensitive"
+    );
 }
 
 /// Ctrl-C (simulated after a fixed step through the library's interrupt hook) flushes the

@@ -255,3 +255,27 @@ pub const FIELDS: [&str; 6] = [
 ];
 /// Names of the container walls; the compress stage needs all four.
 pub const WALLS: [&str; 4] = ["bottom", "left", "right", "top"];
+
+/// The strain window a compress stage fits its modulus over (`modulus_window`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModulusWindow {
+    /// The points whose stress is at least 30 % of the peak (the default).
+    #[default]
+    Auto,
+    /// Absolute strains `[e1, e2]`.
+    Strain([f64; 2]),
+}
+
+/// Which wall's stress a compress stage fits its modulus to (`modulus_from`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModulusFrom {
+    /// The top platen (the default; the paper's convention).
+    #[default]
+    Top,
+    /// The bottom wall.
+    Bottom,
+    /// The mean of the top and bottom walls.
+    Mean,
+}

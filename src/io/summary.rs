@@ -4,7 +4,7 @@
 //! every level (the order `serde_json` gives a map), atomically.
 
 use super::atomic;
-use crate::case::Case;
+use crate::case::{Case, ModulusFrom, ModulusWindow};
 use crate::error::RunError;
 use crate::scene::Scene;
 use crate::solver::inertia::Selective;
@@ -45,6 +45,13 @@ pub struct Summary {
     /// The last compress stage's K0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub k0: Option<f64>,
+    /// The last compress stage's secant modulus and incremental K0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub secant_modulus: Option<Option<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k0_incremental: Option<Option<f64>>,
+    /// Every stage's warnings, in stage order.
+    pub warnings: Vec<String>,
 }
 
 /// The generated sample.
@@ -116,15 +123,52 @@ pub struct SettleSummary {
     pub porosity_settled: Option<f64>,
 }
 
-/// A compress stage's results.
+/// A compress stage's results (`docs/theory.md` §8).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CompressSummary {
+    /// Least-squares tangent of `modulus_from`'s stress over the window (Pa).
     pub constrained_modulus: Option<f64>,
+    /// The strains of the first and last point of the window.
     pub modulus_strain_range: Option<[f64; 2]>,
+    /// Lateral / vertical stress at the last row (total, with what packing locked in).
     pub k0: f64,
     pub final_stress: f64,
     pub final_lateral_stress: f64,
     pub final_strain: f64,
+    /// Δσ/Δε between the window's first and last point (Pa).
+    pub secant_modulus: Option<f64>,
+    /// Least-squares slope of lateral against vertical stress over the window: Δσ_h/Δσ_v.
+    pub k0_incremental: Option<f64>,
+    /// The protocol: which wall, which strain window.
+    pub modulus_from: ModulusFrom,
+    pub modulus_window: ModulusWindow,
+    /// First strain at which the platen stress reaches 1 % of its peak.
+    pub seating_strain: Option<f64>,
+    /// Largest `imbalance` over the window.
+    pub max_imbalance: Option<f64>,
+    /// The free bodies' weight (N/m, downward positive): static balance reads
+    /// `stress + sample_weight / width = bottom_stress + wall_shear`.
+    pub sample_weight: f64,
+    /// The inner width of the box and the sample height at the stage's start (m).
+    pub box_width: f64,
+    pub initial_height: f64,
+    /// The state the stage started from.
+    pub start: CompressStart,
+    /// Why these numbers may not be a quasi-static measurement (empty when none).
+    pub warnings: Vec<String>,
+}
+
+/// The state a compress stage started from (its first row and energies).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CompressStart {
+    pub stress: f64,
+    pub bottom_stress: f64,
+    pub lateral_stress: f64,
+    pub imbalance: f64,
+    /// Kinetic / (strain + contact) energy.
+    pub kinetic_ratio: f64,
+    /// How the stage before it ended (`ended_by`), if there was one.
+    pub previous_ended_by: Option<String>,
 }
 
 impl Summary {
@@ -166,6 +210,9 @@ impl Summary {
             fracture: None,
             constrained_modulus: None,
             k0: None,
+            secant_modulus: None,
+            k0_incremental: None,
+            warnings: Vec::new(),
         }
     }
 

@@ -222,3 +222,35 @@ pub fn check(
     }
     Ok(())
 }
+
+/// The unbalanced-force ratio (PFC's "mean" convention, `docs/theory.md` §8): the mean norm of
+/// the free nodes' unbalanced forces |f + m_w g| over the mean norm of the touching pairs'
+/// contact forces (the resultant on one triangle of the pair). 0 at rest; of order 1 while the
+/// bodies accelerate; `None` with nothing touching. `gravity` is the step's (g/κ on the
+/// masses gravity acts on).
+pub fn force_ratio(s: &Solver, gravity: Vec2) -> Option<f64> {
+    let m = &s.model;
+    let w = s.weight_mass.as_deref().unwrap_or(&m.mass);
+    let n = s.free_nodes.len();
+    if n == 0 {
+        return None;
+    }
+    let unbalanced: f64 = s
+        .free_nodes
+        .iter()
+        .map(|&k| {
+            let (f, w) = (m.f[k as usize], w[k as usize]);
+            (f[0] + w * gravity[0]).hypot(f[1] + w * gravity[1])
+        })
+        .sum::<f64>()
+        / n as f64;
+    let (mut sum, mut count) = (0.0, 0usize);
+    for r in s.pair_out.iter().filter(|r| r.out.touching) {
+        let f =
+            r.fa.iter()
+                .fold([0.0, 0.0], |a, g| [a[0] + g[0], a[1] + g[1]]);
+        sum += f[0].hypot(f[1]);
+        count += 1;
+    }
+    (count > 0 && sum > 0.0).then(|| unbalanced / (sum / count as f64))
+}

@@ -1,21 +1,39 @@
 //! `compress`: the confined-compression (oedometer) test. Bottom, left and right walls are fixed;
 //! the top platen is first lowered onto the sample's highest point, then moves down at
 //! `platen_velocity` until `until_strain`. Every `record_every` steps a row of
-//! `stress_strain.csv`; at the end the constrained modulus ([`super::modulus`]) and K0.
+//! `stress_strain.csv` with every wall's force (`docs/theory.md` §8); at the end the constrained
+//! modulus ([`super::modulus`]), K0, the state the stage started from, and warnings where the
+//! test was not quasi-static.
+//!
+//! Wall stresses are compression-positive: `stress` = the top platen's vertical force / inner
+//! width, `bottom_stress` = the bottom wall's, `left_stress`, `right_stress` = each side wall's
+//! normal force / current sample height, `wall_shear` = the side walls' summed vertical
+//! (tangential) force / inner width, the load they carry. In static balance
+//! `stress + weight/width = bottom_stress + wall_shear`. `imbalance` = |Σ of the four walls'
+//! forces on the sample + its weight| / max(|top force|, weight): 0 in static balance.
 
-use super::modulus;
 use super::relax::{extent, sample_top};
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
-use crate::case::{Motion, Stage, StageKind};
+use crate::case::{ModulusFrom, ModulusWindow, Motion, Stage, StageKind};
 use crate::error::Failure;
 use crate::io::record::{num, Records};
-use crate::io::summary::{CompressSummary, StageSummary};
+use crate::io::summary::StageSummary;
 use crate::solver::{Solver, StepSettings};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
-/// The header of `stress_strain.csv`.
-pub const HEADER: &str = "step,time,strain,stress,lateral_stress\n";
+/// The header of `stress_strain.csv` (the contract's five columns, then fdem's).
+pub const HEADER: &str = "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance\n";
+/// The seating strain is the first strain at which the platen stress reaches this share of
+/// its peak.
+pub const SEATING_FRACTION: f64 = 0.01;
+/// A compress stage warns when it starts with an imbalance above this (relative to the weight,
+/// the platen carrying nothing yet) ...
+pub const START_IMBALANCE_BOUND: f64 = 0.1;
+/// ... or with a kinetic energy above this share of the stored (strain + contact) energy.
+pub const START_KINETIC_BOUND: f64 = 0.01;
+/// A compress stage warns when the imbalance exceeds this anywhere in its modulus window.
+pub const WINDOW_IMBALANCE_BOUND: f64 = 0.05;
 
 /// The walls' motion in a compress stage: the top platen moves down, the others hold.
 pub fn wall_motion(stage: &Stage, name: &str) -> Motion {
@@ -42,16 +60,37 @@ pub struct Platen {
     pub h0: f64,
 }
 
+/// One row of `stress_strain.csv` (stresses in Pa, compression positive).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Row {
+    pub strain: f64,
+    pub stress: f64,
+    pub lateral: f64,
+    pub bottom: f64,
+    pub left: f64,
+    pub right: f64,
+    pub shear: f64,
+    pub imbalance: f64,
+}
+
+/// The state of the sample when the stage began.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Start {
+    /// Kinetic energy / (strain + contact energy).
+    pub kinetic_ratio: f64,
+}
+
 /// The compress stage's own state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Compress {
     pub platen: Platen,
     /// Platen displacement since the stage began (m).
     pub travel: f64,
-    /// (strain, stress, lateral stress) of the last row.
-    pub last_stress: (f64, f64, f64),
-    /// (strain, stress) of every row.
-    pub curve: Vec<(f64, f64)>,
+    /// The weight of the free bodies (N/m, a vector: the stage's gravity on the true masses).
+    pub weight: [f64; 2],
+    pub start: Start,
+    /// Every row so far.
+    pub rows: Vec<Row>,
 }
 
 /// Lowers the top platen onto the sample, measures the box, writes the header and first row.
@@ -77,35 +116,73 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
         h0,
     };
     records.stress = HEADER.into();
+    let stored = crate::solver::energy::strain(s) + crate::solver::energy::contact(s);
+    let kinetic = crate::solver::energy::kinetic(s);
     let mut c = Compress {
         platen,
         travel: 0.0,
-        last_stress: (0.0, 0.0, 0.0),
-        curve: Vec::new(),
+        weight: weight(s, stage),
+        start: Start {
+            kinetic_ratio: if stored > 0.0 { kinetic / stored } else { 0.0 },
+        },
+        rows: Vec::new(),
     };
     c.record(s, records, step);
     c
 }
 
+/// The weight of the free bodies under the stage's gravity: Σ m g over their nodes, with the
+/// true masses (gravity is applied as g/κ to masses κ× the true ones).
+fn weight(s: &Solver, stage: &Stage) -> [f64; 2] {
+    let w = s.weight_mass.as_deref().unwrap_or(&s.model.mass);
+    let m: f64 = s.free_nodes.iter().map(|&n| w[n as usize]).sum::<f64>() / stage.mass_scaling;
+    [m * stage.gravity[0], m * stage.gravity[1]]
+}
+
 impl Compress {
-    /// One row of stress_strain.csv: strain = platen travel / h0, stress = vertical force on the
-    /// platen / width, lateral stress = mean side-wall normal force / current height.
+    /// One row of stress_strain.csv: strain = platen travel / h0, the walls' stresses (see the
+    /// module doc), lateral stress = mean side-wall normal force / current height.
     fn record(&mut self, s: &Solver, records: &mut Records, step: u64) {
         let p = self.platen;
         let f = s.body_forces();
-        let strain = self.travel / p.h0;
-        let stress = f[p.top][1] / p.width;
-        let lateral = 0.5 * (f[p.right][0] - f[p.left][0]) / (p.h0 - self.travel);
+        let h = p.h0 - self.travel;
+        let walls = [p.top, p.bottom, p.left, p.right];
+        // the walls' forces on the sample are minus the sample's forces on the walls
+        let net = [0, 1].map(|k| self.weight[k] - walls.iter().map(|&w| f[w][k]).sum::<f64>());
+        let scale = f[p.top][1].abs().max(self.weight[0].hypot(self.weight[1]));
+        let row = Row {
+            strain: self.travel / p.h0,
+            stress: f[p.top][1] / p.width,
+            lateral: 0.5 * (f[p.right][0] - f[p.left][0]) / h,
+            bottom: -f[p.bottom][1] / p.width,
+            left: -f[p.left][0] / h,
+            right: f[p.right][0] / h,
+            shear: -(f[p.left][1] + f[p.right][1]) / p.width,
+            imbalance: if scale > 0.0 {
+                net[0].hypot(net[1]) / scale
+            } else {
+                0.0
+            },
+        };
         let _ = writeln!(
             records.stress,
-            "{step},{},{},{},{}",
+            "{step},{},{},{},{},{},{},{},{},{}",
             num(s.time),
-            num(strain),
-            num(stress),
-            num(lateral)
+            num(row.strain),
+            num(row.stress),
+            num(row.lateral),
+            num(row.bottom),
+            num(row.left),
+            num(row.right),
+            num(row.shear),
+            num(row.imbalance)
         );
-        self.curve.push((strain, stress));
-        self.last_stress = (strain, stress, lateral);
+        self.rows.push(row);
+    }
+
+    /// (strain, platen stress) of every row: the curve of the plot.
+    pub fn curve(&self) -> Vec<(f64, f64)> {
+        self.rows.iter().map(|r| (r.strain, r.stress)).collect()
     }
 
     fn velocity_and_until(stage: &Stage) -> (f64, f64) {
@@ -148,17 +225,22 @@ impl Protocol for Compress {
         }
     }
 
-    fn summarize(&self, _: &Solver, _: &mut StepCx, out: &mut StageSummary) -> Result<(), Failure> {
-        let fit = modulus::fit(&self.curve);
-        let ls = self.last_stress;
-        out.compress = Some(CompressSummary {
-            constrained_modulus: fit.as_ref().map(|f| f.modulus),
-            modulus_strain_range: fit.as_ref().map(|f| [f.strain_lo, f.strain_hi]),
-            k0: if ls.1.abs() > 0.0 { ls.2 / ls.1 } else { 0.0 },
-            final_stress: ls.1,
-            final_lateral_stress: ls.2,
-            final_strain: ls.0,
-        });
+    fn summarize(
+        &self,
+        _: &Solver,
+        cx: &mut StepCx,
+        out: &mut StageSummary,
+    ) -> Result<(), Failure> {
+        out.compress = Some(super::compress_summary::summarize(
+            &self.rows,
+            self.start,
+            cx.ctx.previous_ended_by.clone(),
+            self.weight,
+            (self.platen.width, self.platen.h0),
+            &cx.stage.name,
+            ModulusWindow::Auto,
+            ModulusFrom::Top,
+        ));
         Ok(())
     }
 }

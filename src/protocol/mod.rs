@@ -6,6 +6,7 @@ pub mod breakage;
 pub mod checkpoint;
 pub mod checks;
 pub mod compress;
+mod compress_summary;
 pub mod dynamic;
 pub mod modulus;
 pub mod progress;
@@ -77,6 +78,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
         global_step: 0,
         progress: progress::Progress::new(opts.quiet),
         interrupt_at: opts.interrupt_at,
+        previous_ended_by: None,
     };
     let mut writer = checkpoint::Writer::new(case);
     let mut summary = Summary::head(case, &scene);
@@ -142,6 +144,7 @@ fn run_stages(
             writer.stage = r.stage;
             writer.stages_done = r.stages_done;
             writer.last_curve = r.last_curve;
+            ctx.previous_ended_by = writer.stages_done.last().map(|s| s.ended_by.clone());
             resumed = Some(r.stage_state);
             ctx.progress.line(&format!(
                 "resuming stage {} at step {}",
@@ -161,6 +164,7 @@ fn run_stages(
             "stage {}: {} steps, ended by {}, {:.1} s",
             st.name, v.steps, v.ended_by, v.wall_seconds
         ));
+        ctx.previous_ended_by = Some(done.summary.ended_by.clone());
         if let Some(curve) = done.curve {
             writer.last_curve = Some((st.name.clone(), curve));
         }
@@ -183,6 +187,8 @@ fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> R
     let c = last.compress.as_ref().expect("a compress stage");
     summary.constrained_modulus = Some(c.constrained_modulus);
     summary.k0 = Some(c.k0);
+    summary.secant_modulus = Some(c.secant_modulus);
+    summary.k0_incremental = Some(c.k0_incremental);
     if let Some((name, pts)) = writer.last_curve.as_ref().filter(|(n, _)| *n == last.name) {
         let fit = modulus::fit(pts).map(|f| (f.modulus, f.intercept, f.strain_lo, f.strain_hi));
         let title = format!("{}: stage {name}", case.run.name);

@@ -1,10 +1,12 @@
-//! The constrained modulus of a compress stage: the slope of stress against strain fitted over
-//! the linear part of the curve.
+//! The constrained modulus of a compress stage: the least-squares slope of stress against strain
+//! over a strain window (`docs/theory.md` §8).
 //!
 //! The curve of a granular packing starts flat (the platen has not yet closed the gaps), then
-//! steepens and becomes linear. The linear part is taken as the points whose stress is at least
-//! 30 % of the largest stress reached; the slope is the least-squares fit over them. The strain
-//! range used is reported with the modulus.
+//! steepens. With `modulus_window = "auto"` (the default) the window is the points whose stress is
+//! at least [`LINEAR_FROM`] of the largest stress reached; with `[e1, e2]` it is the points with
+//! e1 ≤ strain ≤ e2. The strain range used is reported with the modulus.
+
+use crate::case::ModulusWindow;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fit {
@@ -15,19 +17,30 @@ pub struct Fit {
     pub points: usize,
 }
 
-/// Share of the peak stress above which the curve counts as its linear part.
+/// Share of the peak stress above which the curve counts as its linear part (`"auto"`).
 pub const LINEAR_FROM: f64 = 0.3;
 
-pub fn fit(curve: &[(f64, f64)]) -> Option<Fit> {
-    let peak = curve.iter().map(|p| p.1).fold(0.0, f64::max);
-    if peak <= 0.0 {
-        return None;
+/// The indices of the points of `curve` (strain, stress) in the window; empty if none.
+pub fn window(curve: &[(f64, f64)], w: ModulusWindow) -> Vec<usize> {
+    match w {
+        ModulusWindow::Auto => {
+            let peak = curve.iter().map(|p| p.1).fold(0.0, f64::max);
+            if peak <= 0.0 {
+                return Vec::new();
+            }
+            (0..curve.len())
+                .filter(|&i| curve[i].1 >= LINEAR_FROM * peak)
+                .collect()
+        }
+        ModulusWindow::Strain([lo, hi]) => (0..curve.len())
+            .filter(|&i| curve[i].0 >= lo && curve[i].0 <= hi)
+            .collect(),
     }
-    let pts: Vec<(f64, f64)> = curve
-        .iter()
-        .copied()
-        .filter(|p| p.1 >= LINEAR_FROM * peak)
-        .collect();
+}
+
+/// The least-squares line through `pts` (x, y): (slope, intercept), `None` below 3 points or
+/// without spread in x.
+pub fn line(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
     if pts.len() < 3 {
         return None;
     }
@@ -39,22 +52,35 @@ pub fn fit(curve: &[(f64, f64)]) -> Option<Fit> {
     if sxx <= 0.0 {
         return None;
     }
-    let modulus = sxy / sxx;
+    let slope = sxy / sxx;
+    Some((slope, my - slope * mx))
+}
+
+/// The fit over the window `w` of `curve` (strain, stress).
+pub fn fit_window(curve: &[(f64, f64)], w: ModulusWindow) -> Option<Fit> {
+    let pts: Vec<(f64, f64)> = window(curve, w).into_iter().map(|i| curve[i]).collect();
+    let (modulus, intercept) = line(&pts)?;
     Some(Fit {
         modulus,
-        intercept: my - modulus * mx,
+        intercept,
         strain_lo: pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min),
         strain_hi: pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max),
         points: pts.len(),
     })
 }
 
+/// The fit over the default (`"auto"`) window.
+pub fn fit(curve: &[(f64, f64)]) -> Option<Fit> {
+    fit_window(curve, ModulusWindow::Auto)
+}
+
 #[cfg(test)]
 mod tests {
-    #[test]
-    fn fits_the_linear_tail_of_a_toe_curve() {
-        // flat toe up to 0.005, quadratic to 0.01, then linear with slope 5e9
-        let curve: Vec<(f64, f64)> = (0..=250)
+    use super::*;
+
+    /// flat toe up to 0.005, quadratic to 0.01, then linear with slope 5e9
+    fn toe_curve() -> Vec<(f64, f64)> {
+        (0..=250)
             .map(|i| {
                 let e = i as f64 * 1e-4;
                 let s = if e < 0.005 {
@@ -66,9 +92,32 @@ mod tests {
                 };
                 (e, s)
             })
-            .collect();
-        let f = super::fit(&curve).unwrap();
+            .collect()
+    }
+
+    #[test]
+    fn fits_the_linear_tail_of_a_toe_curve() {
+        let f = fit(&toe_curve()).unwrap();
         assert!((f.modulus - 5e9).abs() / 5e9 < 1e-9, "{f:?}");
         assert!(f.strain_lo >= 0.01);
+    }
+
+    #[test]
+    fn an_explicit_window_fits_only_its_strains() {
+        let c = toe_curve();
+        // the straight part alone: the exact slope and intercept
+        let f = fit_window(&c, ModulusWindow::Strain([0.012, 0.02])).unwrap();
+        assert!((f.modulus - 5e9).abs() / 5e9 < 1e-9, "{f:?}");
+        assert!((f.intercept + 5e9 * 0.0075).abs() < 1e-3 * 5e9 * 0.0075);
+        assert_eq!((f.strain_lo, f.strain_hi), (c[120].0, c[200].0));
+        assert_eq!(f.points, 81);
+        // the toe alone: flat, zero slope
+        let toe = fit_window(&c, ModulusWindow::Strain([0.0, 0.0045])).unwrap();
+        assert_eq!(toe.modulus, 0.0);
+        // a window across the bend is flatter than the straight part
+        let bend = fit_window(&c, ModulusWindow::Strain([0.005, 0.015])).unwrap();
+        assert!(bend.modulus < 0.9 * 5e9 && bend.modulus > 0.0, "{bend:?}");
+        // a window with fewer than three points gives none
+        assert!(fit_window(&c, ModulusWindow::Strain([0.03, 0.04])).is_none());
     }
 }

@@ -34,6 +34,8 @@ pub struct Context<'a> {
     pub progress: super::progress::Progress,
     /// Act as if interrupted once this global step is reached ([`super::RunOptions`]).
     pub interrupt_at: Option<u64>,
+    /// How the stage before the current one ended (`ended_by`).
+    pub previous_ended_by: Option<String>,
 }
 
 /// The solver modes a stage runs in. Set at the stage's start, back to [`Modes::DEFAULT`] on
@@ -323,7 +325,7 @@ pub fn continue_stage(
     };
     st.kind.protocol().summarize(s, &mut cx, &mut out)?;
     let curve = match &st.kind {
-        KindState::Compress(c) => Some(c.curve.clone()),
+        KindState::Compress(c) => Some(c.curve()),
         _ => None,
     };
     Ok(Finished {

@@ -27,6 +27,7 @@ fn context<'a>(case: &'a case::Case, flag: &'a AtomicBool, dir: &std::path::Path
         global_step: 0,
         progress: super::progress::Progress::new(true),
         interrupt_at: Some(5),
+        previous_ended_by: None,
     }
 }
 

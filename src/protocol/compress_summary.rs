@@ -1,0 +1,123 @@
+//! A compress stage's results from its rows (`docs/theory.md` §8): the modulus over the stated
+//! window and wall, the secant modulus, K0 and incremental K0, the seating strain, the state it
+//! started from, and warnings where the test was not a quasi-static measurement.
+
+use super::compress::{
+    Row, Start, SEATING_FRACTION, START_IMBALANCE_BOUND, START_KINETIC_BOUND,
+    WINDOW_IMBALANCE_BOUND,
+};
+use super::modulus;
+use crate::case::{ModulusFrom, ModulusWindow};
+use crate::io::summary::{CompressStart, CompressSummary};
+
+/// The stress a modulus is read from.
+fn vertical(r: &Row, from: ModulusFrom) -> f64 {
+    match from {
+        ModulusFrom::Top => r.stress,
+        ModulusFrom::Bottom => r.bottom,
+        ModulusFrom::Mean => 0.5 * (r.stress + r.bottom),
+    }
+}
+
+/// The summary of a compress stage named `name` whose rows are `rows`.
+pub fn summarize(
+    rows: &[Row],
+    start: Start,
+    previous_ended_by: Option<String>,
+    weight: [f64; 2],
+    (box_width, initial_height): (f64, f64),
+    name: &str,
+    window: ModulusWindow,
+    from: ModulusFrom,
+) -> CompressSummary {
+    let curve: Vec<(f64, f64)> = rows.iter().map(|r| (r.strain, vertical(r, from))).collect();
+    let fit = modulus::fit_window(&curve, window);
+    let idx = modulus::window(&curve, window);
+    let in_window: Vec<&Row> = idx.iter().map(|&i| &rows[i]).collect();
+    let secant = match (in_window.first(), in_window.last()) {
+        (Some(a), Some(b)) if b.strain > a.strain => {
+            Some((vertical(b, from) - vertical(a, from)) / (b.strain - a.strain))
+        }
+        _ => None,
+    };
+    let lateral: Vec<(f64, f64)> = in_window
+        .iter()
+        .map(|r| (vertical(r, from), r.lateral))
+        .collect();
+    let k0_incremental = modulus::line(&lateral).map(|l| l.0);
+    let max_imbalance = in_window
+        .iter()
+        .map(|r| r.imbalance)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    let peak = rows.iter().map(|r| r.stress).fold(0.0, f64::max);
+    let seating_strain = rows
+        .iter()
+        .find(|r| peak > 0.0 && r.stress >= SEATING_FRACTION * peak)
+        .map(|r| r.strain);
+    let first = rows.first().copied();
+    let last = rows.last().copied();
+    let ls = last.map_or((0.0, 0.0, 0.0), |r| (r.strain, r.stress, r.lateral));
+    let start = CompressStart {
+        stress: first.map_or(0.0, |r| r.stress),
+        bottom_stress: first.map_or(0.0, |r| r.bottom),
+        lateral_stress: first.map_or(0.0, |r| r.lateral),
+        imbalance: first.map_or(0.0, |r| r.imbalance),
+        kinetic_ratio: start.kinetic_ratio,
+        previous_ended_by,
+    };
+    let mut out = CompressSummary {
+        constrained_modulus: fit.as_ref().map(|f| f.modulus),
+        modulus_strain_range: fit.as_ref().map(|f| [f.strain_lo, f.strain_hi]),
+        k0: if ls.1.abs() > 0.0 { ls.2 / ls.1 } else { 0.0 },
+        final_stress: ls.1,
+        final_lateral_stress: ls.2,
+        final_strain: ls.0,
+        secant_modulus: secant,
+        k0_incremental,
+        modulus_from: from,
+        modulus_window: window,
+        seating_strain,
+        max_imbalance,
+        sample_weight: -weight[1],
+        box_width,
+        initial_height,
+        start,
+        warnings: Vec::new(),
+    };
+    out.warnings = warnings(&out, name);
+    for w in &out.warnings {
+        log::warn!("{w}");
+    }
+    out
+}
+
+/// What makes the stage's numbers doubtful as a measurement, in words.
+fn warnings(c: &CompressSummary, name: &str) -> Vec<String> {
+    let mut w = Vec::new();
+    let s = &c.start;
+    if s.imbalance > START_IMBALANCE_BOUND || s.kinetic_ratio > START_KINETIC_BOUND {
+        w.push(format!(
+            "stage '{name}' started out of equilibrium: wall imbalance {:.3} of the weight (bound {START_IMBALANCE_BOUND}), kinetic/stored energy {:.3e} (bound {START_KINETIC_BOUND}), bottom wall {:.4e} Pa, lateral {:.4e} Pa at zero platen stress; the stage before it ended by {}",
+            s.imbalance,
+            s.kinetic_ratio,
+            s.bottom_stress,
+            s.lateral_stress,
+            s.previous_ended_by.as_deref().unwrap_or("(none)")
+        ));
+    }
+    match c.constrained_modulus {
+        None => w.push(format!(
+            "stage '{name}': no modulus could be fitted (fewer than 3 points in the window, or no positive stress)"
+        )),
+        Some(m) if m <= 0.0 => w.push(format!(
+            "stage '{name}': the fitted modulus {m:.4e} Pa is not positive: the sample was not loaded quasi-statically over the window"
+        )),
+        _ => {}
+    }
+    if let Some(i) = c.max_imbalance.filter(|&i| i > WINDOW_IMBALANCE_BOUND) {
+        w.push(format!(
+            "stage '{name}': the wall forces are out of balance by up to {i:.3} of the platen force over the modulus window (bound {WINDOW_IMBALANCE_BOUND}): not quasi-static"
+        ));
+    }
+    w
+}
