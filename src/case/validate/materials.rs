@@ -1,0 +1,60 @@
+//! `[materials.NAME]` and `[contact]`: the constitutive and contact constants.
+
+use super::check::Check;
+use super::R;
+use crate::case::raw::{RawContact, RawMaterial};
+use crate::case::{ContactSpec, Material};
+use std::collections::BTreeMap;
+
+/// Materials in name order (the map's order).
+pub(super) fn validate_materials(
+    c: &Check,
+    raw: BTreeMap<String, RawMaterial>,
+) -> R<Vec<Material>> {
+    let mut materials = Vec::new();
+    for (mname, m) in raw {
+        let k = |f: &str| format!("materials.{mname}.{f}");
+        materials.push(Material {
+            density: c.positive(&k("density"), m.density.unwrap_or(2180.0), "density")?,
+            young: c.positive(&k("young"), m.young.unwrap_or(20e9), "Young's modulus")?,
+            poisson: c.range(
+                &k("poisson"),
+                m.poisson.unwrap_or(0.2),
+                -1.0,
+                0.5,
+                false,
+                false,
+                "Poisson's ratio",
+            )?,
+            damping: c.non_negative(&k("damping"), m.damping.unwrap_or(4078.0), "damping")?,
+            name: mname,
+        });
+    }
+    Ok(materials)
+}
+
+pub(super) fn validate_contact(c: &Check, rc: RawContact) -> R<ContactSpec> {
+    Ok(ContactSpec {
+        friction_angle: c
+            .range(
+                "contact.friction_angle",
+                rc.friction_angle.unwrap_or(45.0),
+                0.0,
+                90.0,
+                true,
+                false,
+                "friction angle (degrees)",
+            )?
+            .to_radians(),
+        normal_penalty: c.positive(
+            "contact.normal_penalty",
+            rc.normal_penalty.unwrap_or(20e9),
+            "normal penalty",
+        )?,
+        tangential_penalty: c.non_negative(
+            "contact.tangential_penalty",
+            rc.tangential_penalty.unwrap_or(10e9),
+            "tangential penalty",
+        )?,
+    })
+}

@@ -1,0 +1,213 @@
+//! `[sample]`: the box, porosity, shape parameters, placement and the grading (classes or a
+//! curve).
+
+use super::check::{material_index, Check};
+use super::R;
+use crate::case::raw::{RawClass, RawCurve, RawSample};
+use crate::case::{GradingClass, Material, SampleSpec};
+
+pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleSpec> {
+    let mat_name = s.material.clone().unwrap_or_else(|| "rock".into());
+    let material = material_index(c, "sample.material", &mat_name, materials)?;
+    let b = s
+        .box_
+        .ok_or_else(|| c.err("sample", "missing key box = [width, height] (m)"))?;
+    let [width, height] = c.pair("sample.box", &b)?;
+    if width <= 0.0 || height <= 0.0 {
+        return Err(c.err("sample.box", "width and height must be > 0"));
+    }
+    let porosity = c.range(
+        "sample.porosity",
+        s.porosity
+            .ok_or_else(|| c.err("sample", "missing key porosity"))?,
+        0.0,
+        1.0,
+        true,
+        false,
+        "porosity",
+    )?;
+    let sides = s.sides.unwrap_or_else(|| vec![5, 10]);
+    if sides.len() != 2 || sides[0] < 3 || sides[1] < sides[0] || sides[1] > 64 {
+        return Err(c.err(
+            "sample.sides",
+            "must be [min, max] with 3 <= min <= max <= 64",
+        ));
+    }
+    let grading = grading(c, s.grading, s.grading_curve)?;
+    let d_min_cut = c.non_negative(
+        "sample.d_min_cut",
+        s.d_min_cut.unwrap_or(0.0),
+        "d_min_cut (m)",
+    )?;
+    let dmax = grading.iter().map(|g| g.d[1]).fold(0.0, f64::max);
+    if d_min_cut >= dmax {
+        return Err(c.err(
+            "sample.d_min_cut",
+            format!("cuts every class (largest diameter {dmax} m)"),
+        ));
+    }
+    if dmax >= width.min(height) {
+        return Err(c.err(
+            "sample.box",
+            format!("the largest particle ({dmax} m) does not fit the box"),
+        ));
+    }
+    Ok(SampleSpec {
+        material,
+        width,
+        height,
+        porosity,
+        sides: (sides[0] as u32, sides[1] as u32),
+        min_ellipticity: c.range(
+            "sample.min_ellipticity",
+            s.min_ellipticity.unwrap_or(0.5),
+            0.0,
+            1.0,
+            false,
+            true,
+            "minimum ellipticity b/a",
+        )?,
+        angle_jitter: c.range(
+            "sample.angle_jitter",
+            s.angle_jitter.unwrap_or(0.5),
+            0.0,
+            1.0,
+            true,
+            false,
+            "angle jitter δ",
+        )?,
+        shrink: c.range(
+            "sample.shrink",
+            s.shrink.unwrap_or(0.2),
+            0.0,
+            1.0,
+            false,
+            false,
+            "shrink factor ω",
+        )?,
+        max_trials: c.at_least(
+            "sample.max_trials",
+            s.max_trials.unwrap_or(100_000),
+            1,
+            "max_trials",
+        )?,
+        grading,
+        d_min_cut,
+        wall_thickness: c.positive(
+            "sample.wall_thickness",
+            s.wall_thickness.unwrap_or(0.02),
+            "wall thickness (m)",
+        )?,
+        walls: s.walls.unwrap_or(true),
+    })
+}
+
+/// Exactly one of `grading` (classes) and `grading_curve`.
+fn grading(
+    c: &Check,
+    classes: Option<Vec<RawClass>>,
+    curve: Option<RawCurve>,
+) -> R<Vec<GradingClass>> {
+    match (classes, curve) {
+        (Some(_), Some(_)) => Err(c.err("sample.grading_curve", "give either grading (classes) or grading_curve, not both")),
+        (None, None) => Err(c.err("sample", "missing grading: give grading = [{ d = [dmin, dmax], fraction = f }, ...] or grading_curve")),
+        (Some(classes), None) => grading_classes(c, &classes),
+        (None, Some(curve)) => grading_curve(c, &curve),
+    }
+}
+
+/// Classes `{ d = [dmin, dmax], fraction = f }`: bounds ascending, fractions summing to 1, no
+/// two classes overlapping.
+fn grading_classes(c: &Check, classes: &[RawClass]) -> R<Vec<GradingClass>> {
+    if classes.is_empty() {
+        return Err(c.err("sample.grading", "needs at least one class"));
+    }
+    let mut out = Vec::new();
+    let mut sum = 0.0;
+    for (i, cl) in classes.iter().enumerate() {
+        let kd = format!("sample.grading[{i}].d");
+        let [d0, d1] = c.pair(&kd, &cl.d)?;
+        if !(d0 > 0.0 && d1 > d0) {
+            return Err(c.err(
+                &kd,
+                "class bounds must be [d_min, d_max] with 0 < d_min < d_max (m)",
+            ));
+        }
+        let f = c.range(
+            &format!("sample.grading[{i}].fraction"),
+            cl.fraction,
+            0.0,
+            1.0,
+            false,
+            true,
+            "fraction",
+        )?;
+        sum += f;
+        out.push(GradingClass {
+            d: [d0, d1],
+            fraction: f,
+        });
+    }
+    if (sum - 1.0).abs() > 1e-6 {
+        return Err(c.err(
+            "sample.grading",
+            format!("fractions sum to {sum}; they must sum to 1"),
+        ));
+    }
+    for i in 0..out.len() {
+        for j in (i + 1)..out.len() {
+            let (a, b) = (&out[i].d, &out[j].d);
+            if a[0] < b[1] && b[0] < a[1] {
+                return Err(c.err(
+                    &format!("sample.grading[{j}].d"),
+                    format!("class overlaps class {i} [{}, {}]", a[0], a[1]),
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A curve of sieve diameters and percent passing → classes, coarsest first.
+fn grading_curve(c: &Check, curve: &RawCurve) -> R<Vec<GradingClass>> {
+    let (d, p) = (&curve.d, &curve.passing);
+    if d.len() < 2 || d.len() != p.len() {
+        return Err(c.err(
+            "sample.grading_curve",
+            "d and passing must have the same length, at least 2",
+        ));
+    }
+    if d.iter().any(|x| !(x.is_finite() && *x > 0.0)) || d.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(c.err(
+            "sample.grading_curve.d",
+            "sieve diameters must be positive and strictly ascending (m)",
+        ));
+    }
+    if p.iter()
+        .any(|x| !(x.is_finite() && (0.0..=100.0).contains(x)))
+        || p.windows(2).any(|w| w[1] < w[0])
+    {
+        return Err(c.err(
+            "sample.grading_curve.passing",
+            "percent passing must be ascending, in [0, 100]",
+        ));
+    }
+    if (p[p.len() - 1] - 100.0).abs() > 1e-9 {
+        return Err(c.err(
+            "sample.grading_curve.passing",
+            "the last value must be 100 (percent passing the largest sieve)",
+        ));
+    }
+    let mut out: Vec<GradingClass> = (1..d.len())
+        .filter(|&i| p[i] > p[i - 1])
+        .map(|i| GradingClass {
+            d: [d[i - 1], d[i]],
+            fraction: (p[i] - p[i - 1]) / (100.0 - p[0]),
+        })
+        .collect();
+    if out.is_empty() {
+        return Err(c.err("sample.grading_curve.passing", "no class has any material"));
+    }
+    out.reverse();
+    Ok(out)
+}

@@ -1,0 +1,309 @@
+//! `[[stage]]`: the kind and its stop criterion, the keys only some kinds take, and the stage's
+//! damping, friction, mass scaling, step limits and motion overrides.
+
+use super::check::{motion, Check};
+use super::{DEFAULT_PACKING_SELECTIVE, R};
+use crate::case::raw::RawStage;
+use crate::case::{Motion, SolverSpec, Stage, StageKind, TimeStep, WALLS};
+use std::collections::BTreeMap;
+
+/// The key paths of one stage: `stage.NAME.…` or `stage[i].…`.
+struct Keys {
+    base: String,
+}
+
+impl Keys {
+    fn k(&self, f: &str) -> String {
+        format!("{}.{f}", self.base)
+    }
+}
+
+pub(super) fn validate_stage(
+    c: &Check,
+    i: usize,
+    s: RawStage,
+    prev: &[Stage],
+    bodies: &[String],
+    solver: &SolverSpec,
+) -> R<Stage> {
+    let keys = Keys {
+        base: match &s.name {
+            Some(n) => format!("stage.{n}"),
+            None => format!("stage[{i}]"),
+        },
+    };
+    let k = |f: &str| keys.k(f);
+    let kind_word = s.kind.clone().ok_or_else(|| {
+        c.err(
+            &keys.base,
+            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\"",
+        )
+    })?;
+    let name = s.name.clone().unwrap_or_else(|| kind_word.clone());
+    if prev.iter().any(|p| p.name == name) {
+        return Err(c.err(
+            &k("name"),
+            format!("two stages are named \"{name}\"; names must be unique"),
+        ));
+    }
+    let kind = stage_kind(c, &keys, &kind_word, &s, bodies)?;
+    let gravity = match &s.gravity {
+        Some(g) => c.pair(&k("gravity"), g)?,
+        None => [0.0, -9.81],
+    };
+    let default_max = match kind {
+        StageKind::Settle { .. } => 400_000,
+        StageKind::Relax { .. } => 200_000,
+        _ => u64::MAX,
+    };
+    let motion = motion_overrides(c, &keys, s.motion.clone().unwrap_or_default(), bodies)?;
+    let kinetic_damping = {
+        let on = s
+            .kinetic_damping
+            .unwrap_or(matches!(kind, StageKind::Relax { .. }));
+        if on && !matches!(kind, StageKind::Settle { .. } | StageKind::Relax { .. }) {
+            return Err(c.err(&k("kinetic_damping"), "kinetic damping stops the motion at every peak of the kinetic energy: only settle and relax stages take it"));
+        }
+        on
+    };
+    let safety = match s.safety {
+        None => None,
+        Some(_) if matches!(solver.time_step, TimeStep::Fixed(_)) => {
+            return Err(c.err(&k("safety"), "a stage's safety factor scales the automatic time step: set solver.time_step = \"auto\", or leave the stage's safety out"));
+        }
+        Some(v) => Some(c.range(&k("safety"), v, 0.0, 1.0, false, true, "safety factor")?),
+    };
+    Ok(Stage {
+        safety,
+        velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        kinetic_damping,
+        local_damping: local_damping(c, &keys, s.local_damping, &kind, kinetic_damping)?,
+        friction: s
+            .friction
+            .unwrap_or(!matches!(kind, StageKind::Settle { .. })),
+        mass_scaling: mass_scaling(c, &keys, s.mass_scaling, &kind)?,
+        selective_mass_scaling: selective_mass_scaling(c, &keys, s.selective_mass_scaling, &kind)?,
+        max_steps: c.at_least(
+            &k("max_steps"),
+            s.max_steps.unwrap_or(default_max),
+            1,
+            "max_steps",
+        )?,
+        record_every: c.at_least(
+            &k("record_every"),
+            s.record_every
+                .unwrap_or(if matches!(kind, StageKind::Compress { .. }) {
+                    200
+                } else {
+                    100
+                }),
+            1,
+            "record_every",
+        )?,
+        inflation_steps: matches!(kind, StageKind::Settle { .. })
+            .then(|| s.inflation_steps.unwrap_or(10_000)),
+        name,
+        kind,
+        gravity,
+        motion,
+    })
+}
+
+/// The kind with its stop criterion; a key that belongs to another kind is an error.
+fn stage_kind(
+    c: &Check,
+    keys: &Keys,
+    kind_word: &str,
+    s: &RawStage,
+    bodies: &[String],
+) -> R<StageKind> {
+    let k = |f: &str| keys.k(f);
+    // keys that only some kinds take
+    let only = |present: bool, key: &str, kinds: &str| -> R<()> {
+        if present {
+            Err(c.err(
+                &k(key),
+                format!("{key} is not a key of a {kind_word} stage (it belongs to {kinds})"),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    let compress_key = if s.platen_velocity.is_some() {
+        "platen_velocity"
+    } else {
+        "until_strain"
+    };
+    let has_compress_key = s.platen_velocity.is_some() || s.until_strain.is_some();
+    match kind_word {
+        "settle" => {
+            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(has_compress_key, compress_key, "compress stages")?;
+            only(s.duration.is_some(), "duration", "dynamic stages")?;
+            Ok(StageKind::Settle {
+                until_max_overlap: c.range(
+                    &k("until_max_overlap"),
+                    s.until_max_overlap.unwrap_or(0.005),
+                    0.0,
+                    1.0,
+                    false,
+                    false,
+                    "until_max_overlap",
+                )?,
+            })
+        }
+        "relax" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
+            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
+            only(has_compress_key, compress_key, "compress stages")?;
+            only(s.duration.is_some(), "duration", "dynamic stages")?;
+            Ok(StageKind::Relax {
+                until_kinetic_ratio: c.range(
+                    &k("until_kinetic_ratio"),
+                    s.until_kinetic_ratio.unwrap_or(1e-4),
+                    0.0,
+                    1.0,
+                    false,
+                    false,
+                    "until_kinetic_ratio",
+                )?,
+            })
+        }
+        "compress" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
+            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
+            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(s.duration.is_some(), "duration", "dynamic stages")?;
+            let missing: Vec<&str> = WALLS
+                .iter()
+                .copied()
+                .filter(|w| !bodies.iter().any(|b| b == w))
+                .collect();
+            if !missing.is_empty() {
+                return Err(c.err(&k("kind"), format!("a compress stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))));
+            }
+            Ok(StageKind::Compress {
+                platen_velocity: c.positive(
+                    &k("platen_velocity"),
+                    s.platen_velocity.unwrap_or(0.2),
+                    "platen velocity (m/s, downward)",
+                )?,
+                until_strain: c.range(
+                    &k("until_strain"),
+                    s.until_strain.unwrap_or(0.025),
+                    0.0,
+                    1.0,
+                    false,
+                    false,
+                    "until_strain",
+                )?,
+            })
+        }
+        "dynamic" => {
+            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
+            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
+            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(has_compress_key, compress_key, "compress stages")?;
+            let duration = match s.duration {
+                Some(d) => Some(c.positive(&k("duration"), d, "duration (s)")?),
+                None => None,
+            };
+            if duration.is_none() && s.max_steps.is_none() {
+                return Err(c.err(&keys.base, "a dynamic stage needs duration (s) or max_steps"));
+            }
+            Ok(StageKind::Dynamic { duration })
+        }
+        other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\""))),
+    }
+}
+
+/// Per-body motion overrides, in name order; every name must be a body of the case.
+fn motion_overrides(
+    c: &Check,
+    keys: &Keys,
+    raw: BTreeMap<String, toml::Value>,
+    bodies: &[String],
+) -> R<Vec<(String, Motion)>> {
+    let mut out = Vec::new();
+    for (bname, m) in raw {
+        let key = keys.k(&format!("motion.{bname}"));
+        if !bodies.contains(&bname) {
+            return Err(c.err(
+                &key,
+                format!(
+                    "no body is named \"{bname}\"; bodies: {}",
+                    bodies.join(", ")
+                ),
+            ));
+        }
+        let mv = motion(c, &key, &m)?;
+        out.push((bname, mv));
+    }
+    Ok(out)
+}
+
+fn local_damping(
+    c: &Check,
+    keys: &Keys,
+    raw: Option<f64>,
+    kind: &StageKind,
+    kinetic_damping: bool,
+) -> R<f64> {
+    c.range(
+        &keys.k("local_damping"),
+        raw.unwrap_or(match kind {
+            // packing: light damping lets the particles rearrange (README, decisions)
+            StageKind::Settle { .. } => 0.1,
+            // kinetic damping works best undamped: local damping overdamps the slow modes
+            // and stretches its cycles
+            StageKind::Relax { .. } if !kinetic_damping => 0.7,
+            _ => 0.0,
+        }),
+        0.0,
+        1.0,
+        true,
+        false,
+        "local damping",
+    )
+}
+
+fn mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &StageKind) -> R<f64> {
+    let kappa = raw.unwrap_or(1.0);
+    if !(kappa.is_finite() && kappa >= 1.0) {
+        return Err(c.err(
+            &keys.k("mass_scaling"),
+            "mass scaling must be a number >= 1",
+        ));
+    }
+    if kappa > 1.0 && matches!(kind, StageKind::Dynamic { .. }) {
+        return Err(c.err(
+            &keys.k("mass_scaling"),
+            "mass scaling changes the dynamics: only settle, relax and compress stages take it",
+        ));
+    }
+    Ok(kappa)
+}
+
+fn selective_mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &StageKind) -> R<f64> {
+    let q = c.range(
+        &keys.k("selective_mass_scaling"),
+        // packing stages end in an equilibrium that inertia does not shape: light
+        // selective scaling by default (README, decisions); measurements exact
+        raw.unwrap_or(match kind {
+            StageKind::Settle { .. } | StageKind::Relax { .. } => DEFAULT_PACKING_SELECTIVE,
+            _ => 0.0,
+        }),
+        0.0,
+        0.5,
+        true,
+        true,
+        "selective mass scaling (the quantile of the triangles' time-step limits that sets the step)",
+    )?;
+    if q > 0.0 && matches!(kind, StageKind::Dynamic { .. }) {
+        return Err(c.err(
+            &keys.k("selective_mass_scaling"),
+            "mass scaling changes the dynamics: only settle, relax and compress stages take it",
+        ));
+    }
+    Ok(q)
+}
