@@ -1,9 +1,10 @@
 //! The validated case: SI units, radians, resolved paths and defaults filled in.
 //!
 //! [`load`] is the only way in: it reads the file ([`load::load_raw`]), applies `--set`, and
-//! validates ([`validate::validate`]); everything after it may trust the values. Defaults are
-//! documented on each field and in the README.
+//! validates ([`validate::validate`]); everything after it may trust the values. Every default
+//! is in [`defaults`] (and in the key table of `docs/case-format.md`, checked against it).
 
+pub mod defaults;
 pub mod load;
 pub mod raw;
 pub mod validate;
@@ -44,26 +45,26 @@ pub struct Case {
 
 #[derive(Debug, Clone)]
 pub struct RunSpec {
-    /// Default: the case file's stem.
+    /// Used in output file names.
     pub name: String,
-    /// Default: 1.
+    /// Every random draw derives from it.
     pub seed: u64,
-    /// Resolved against the case file's folder. Default: `out/<name>`.
+    /// Resolved against the case file's folder.
     pub output: PathBuf,
-    /// 0 = all cores (default).
+    /// 0 = all cores.
     pub threads: usize,
 }
 
 #[derive(Debug, Clone)]
 pub struct Material {
     pub name: String,
-    /// kg/m³ (default 2180)
+    /// kg/m³
     pub density: f64,
-    /// Pa (default 20e9)
+    /// Young's modulus, Pa
     pub young: f64,
-    /// default 0.2
+    /// Poisson's ratio
     pub poisson: f64,
-    /// viscous coefficient η of σ = ηD, Pa·s (default 4078)
+    /// viscous coefficient η of σ = ηD, Pa·s
     pub damping: f64,
 }
 
@@ -80,11 +81,11 @@ impl Material {
 
 #[derive(Debug, Clone)]
 pub struct ContactSpec {
-    /// radians (file: degrees, default 45)
+    /// radians (file: degrees)
     pub friction_angle: f64,
-    /// Pa (default 20e9)
+    /// Pa
     pub normal_penalty: f64,
-    /// Pa (default 10e9)
+    /// Pa
     pub tangential_penalty: f64,
 }
 
@@ -108,18 +109,18 @@ pub struct SampleSpec {
     pub max_trials: u64,
     /// As given (classes, or a curve turned into classes), before `d_min_cut`.
     pub grading: Vec<GradingClass>,
-    /// Fines below this diameter are removed and their area given to the other classes (default 0).
+    /// Fines below this diameter are removed and their area given to the other classes.
     pub d_min_cut: f64,
     pub wall_thickness: f64,
-    /// Generate the container walls (default true).
+    /// Generate the container walls.
     pub walls: bool,
 }
 
 #[derive(Debug, Clone)]
 pub struct MeshSpec {
-    /// Target triangle edge as a fraction of a particle's diameter (default 0.25).
+    /// Target triangle edge as a fraction of a particle's diameter.
     pub element_size: f64,
-    /// Degrees (default 25).
+    /// Degrees.
     pub min_angle: f64,
 }
 
@@ -139,7 +140,7 @@ pub struct BodySpec {
     pub polygon: Vec<Vec2>,
     pub velocity: Vec2,
     pub motion: Motion,
-    /// Absolute target edge (m); default: `mesh.element_size` × the body's diameter.
+    /// Absolute target edge (m); `None`: `mesh.element_size` × the body's diameter.
     pub element_size: Option<f64>,
 }
 
@@ -151,7 +152,7 @@ pub struct FractureSpec {
     pub internal_friction_angle: f64,
     pub fracture_energy_i: f64,
     pub fracture_energy_ii: f64,
-    /// Pa; default 10 × the largest Young's modulus.
+    /// Pa.
     pub joint_penalty: f64,
 }
 
@@ -203,18 +204,15 @@ pub struct Stage {
     pub gravity: Vec2,
     pub velocity_reset_every: u64,
     /// Kinetic damping (dynamic relaxation, theory.md §5.4): all velocities are zeroed whenever
-    /// the total kinetic energy passes a peak. Default on for relax stages, off otherwise;
-    /// settle and relax stages only.
+    /// the total kinetic energy passes a peak. Settle and relax stages only.
     pub kinetic_damping: bool,
-    /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages:
-    /// default 0.1 for settle, 0 for relax under kinetic damping (0.7 without), 0 otherwise.
+    /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages.
     pub local_damping: f64,
-    /// Inertial mass scaling κ ≥ 1 (default 1): masses × κ and viscosity × √κ (damping ratios
+    /// Inertial mass scaling κ ≥ 1: masses × κ and viscosity × √κ (damping ratios
     /// kept), gravity keeps the true weight, the time step grows by √κ: the true-mass stage at a
     /// √κ faster loading. For quasi-static stages only; check its effect (README).
     pub mass_scaling: f64,
-    /// Selective mass scaling q in [0, 0.5] (default 0.05 for settle and relax, 0 = none
-    /// otherwise): the time step is set by the triangle at quantile q of the triangles' limits,
+    /// Selective mass scaling q in [0, 0.5] (0 = none): the time step is set by the triangle at quantile q of the triangles' limits,
     /// and those below it get just the extra density that makes them stable at it (weights stay
     /// true). Quasi-static stages only.
     pub selective_mass_scaling: f64,
@@ -222,14 +220,13 @@ pub struct Stage {
     /// extension of the contract), replacing `solver.safety` for this stage; `None`: the
     /// solver's. Only with `time_step = "auto"`.
     pub safety: Option<f64>,
-    /// Coulomb friction between bodies in this stage (default: off while settling, so that the
-    /// growing particles can slide into a dense packing instead of jamming in frictional arches;
-    /// on otherwise).
+    /// Coulomb friction between bodies in this stage.
     pub friction: bool,
     pub max_steps: u64,
     pub record_every: u64,
-    /// Settle stages: steps over which the particles grow from shrunken to inflated size
-    /// (default 10000, the fastest growth: it pauses while overlaps are deep; 0 = inflate at once, as the paper does). `None` for other kinds.
+    /// Settle stages: steps over which the particles grow from shrunken to inflated size (the
+    /// fastest growth: it pauses while overlaps are deep; 0 = inflate at once, as the paper
+    /// does). `None` for other kinds.
     pub inflation_steps: Option<u64>,
     /// Per-body motion overrides (body name, motion), in name order.
     pub motion: Vec<(String, Motion)>,

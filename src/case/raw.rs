@@ -1,5 +1,6 @@
 //! Serde mirror of the case file, one struct per section, `deny_unknown_fields` everywhere so a
-//! typo is an error. Every field is optional here; defaults and ranges live in `validate.rs`.
+//! typo is an error. Every field is optional here; defaults live in `defaults.rs`, ranges in
+//! `validate/`.
 //! Values whose type depends on their content (`motion`, `time_step`) stay as [`toml::Value`].
 
 use serde::Deserialize;

@@ -2,6 +2,7 @@
 
 use super::check::{material_index, motion, Check};
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawBody;
 use crate::case::{BodySpec, Material, Motion, SampleSpec, WALLS};
 use crate::geom;
@@ -48,7 +49,7 @@ fn validate_body(
             return Err(c.err(&k("name"), format!("\"{name}\" is a container wall of [sample]; set sample.walls = false to give your own walls")));
         }
     }
-    let mat_name = b.material.clone().unwrap_or_else(|| "rock".into());
+    let mat_name = b.material.clone().unwrap_or_else(|| D::MATERIAL.into());
     let material = material_index(c, &k("material"), &mat_name, materials)?;
     let pts = b
         .polygon
@@ -56,7 +57,7 @@ fn validate_body(
     let polygon = body_polygon(c, &k("polygon"), &pts)?;
     let velocity = match &b.velocity {
         Some(v) => c.pair(&k("velocity"), v)?,
-        None => [0.0, 0.0],
+        None => D::BODY_VELOCITY,
     };
     let motion = match &b.motion {
         Some(v) => motion(c, &k("motion"), v)?,

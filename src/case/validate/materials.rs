@@ -2,6 +2,7 @@
 
 use super::check::Check;
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::{RawContact, RawMaterial};
 use crate::case::{ContactSpec, Material};
 use std::collections::BTreeMap;
@@ -15,18 +16,18 @@ pub(super) fn validate_materials(
     for (mname, m) in raw {
         let k = |f: &str| format!("materials.{mname}.{f}");
         materials.push(Material {
-            density: c.positive(&k("density"), m.density.unwrap_or(2180.0), "density")?,
-            young: c.positive(&k("young"), m.young.unwrap_or(20e9), "Young's modulus")?,
+            density: c.positive(&k("density"), m.density.unwrap_or(D::DENSITY), "density")?,
+            young: c.positive(&k("young"), m.young.unwrap_or(D::YOUNG), "Young's modulus")?,
             poisson: c.range(
                 &k("poisson"),
-                m.poisson.unwrap_or(0.2),
+                m.poisson.unwrap_or(D::POISSON),
                 -1.0,
                 0.5,
                 false,
                 false,
                 "Poisson's ratio",
             )?,
-            damping: c.non_negative(&k("damping"), m.damping.unwrap_or(4078.0), "damping")?,
+            damping: c.non_negative(&k("damping"), m.damping.unwrap_or(D::DAMPING), "damping")?,
             name: mname,
         });
     }
@@ -38,7 +39,7 @@ pub(super) fn validate_contact(c: &Check, rc: RawContact) -> R<ContactSpec> {
         friction_angle: c
             .range(
                 "contact.friction_angle",
-                rc.friction_angle.unwrap_or(45.0),
+                rc.friction_angle.unwrap_or(D::FRICTION_ANGLE),
                 0.0,
                 90.0,
                 true,
@@ -48,12 +49,12 @@ pub(super) fn validate_contact(c: &Check, rc: RawContact) -> R<ContactSpec> {
             .to_radians(),
         normal_penalty: c.positive(
             "contact.normal_penalty",
-            rc.normal_penalty.unwrap_or(20e9),
+            rc.normal_penalty.unwrap_or(D::NORMAL_PENALTY),
             "normal penalty",
         )?,
         tangential_penalty: c.non_negative(
             "contact.tangential_penalty",
-            rc.tangential_penalty.unwrap_or(10e9),
+            rc.tangential_penalty.unwrap_or(D::TANGENTIAL_PENALTY),
             "tangential penalty",
         )?,
     })

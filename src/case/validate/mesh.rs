@@ -2,6 +2,7 @@
 
 use super::check::Check;
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawMesh;
 use crate::case::MeshSpec;
 
@@ -9,7 +10,7 @@ pub(super) fn validate_mesh(c: &Check, rm: RawMesh) -> R<MeshSpec> {
     Ok(MeshSpec {
         element_size: c.range(
             "mesh.element_size",
-            rm.element_size.unwrap_or(0.25),
+            rm.element_size.unwrap_or(D::ELEMENT_SIZE),
             0.0,
             1.0,
             false,
@@ -18,7 +19,7 @@ pub(super) fn validate_mesh(c: &Check, rm: RawMesh) -> R<MeshSpec> {
         )?,
         min_angle: c.range(
             "mesh.min_angle",
-            rm.min_angle.unwrap_or(25.0),
+            rm.min_angle.unwrap_or(D::MIN_ANGLE),
             0.0,
             30.0,
             false,

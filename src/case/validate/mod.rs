@@ -24,7 +24,7 @@ use check::Check;
 
 /// Default selective mass scaling of the settle and relax stages (a quantile of the triangles'
 /// time-step limits; see [`crate::solver::inertia`]).
-pub const DEFAULT_PACKING_SELECTIVE: f64 = 0.05;
+pub const DEFAULT_PACKING_SELECTIVE: f64 = super::defaults::SELECTIVE_MASS_SCALING.settle;
 
 type R<T> = Result<T, CaseError>;
 

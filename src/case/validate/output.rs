@@ -2,6 +2,7 @@
 
 use super::check::Check;
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawOutput;
 use crate::case::{OutputSpec, FIELDS};
 
@@ -46,12 +47,12 @@ pub(super) fn validate_output(
     Ok(OutputSpec {
         frame_every: c.non_negative(
             "output.frame_every",
-            ro.frame_every.unwrap_or(0.002),
+            ro.frame_every.unwrap_or(D::FRAME_EVERY),
             "frame interval (s)",
         )?,
         fields,
         body_history,
-        energy_every: ro.energy_every.unwrap_or(1000),
-        checkpoint_every: ro.checkpoint_every.unwrap_or(0),
+        energy_every: ro.energy_every.unwrap_or(D::ENERGY_EVERY),
+        checkpoint_every: ro.checkpoint_every.unwrap_or(D::CHECKPOINT_EVERY),
     })
 }

@@ -2,6 +2,7 @@
 
 use super::check::Check;
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawRun;
 use crate::case::RunSpec;
 use std::path::Path;
@@ -28,8 +29,8 @@ pub(super) fn validate_run(c: &Check, rr: RawRun) -> R<RunSpec> {
     let output = case_dir.join(rr.output.unwrap_or_else(|| format!("out/{name}")));
     Ok(RunSpec {
         name,
-        seed: rr.seed.unwrap_or(1),
+        seed: rr.seed.unwrap_or(D::SEED),
         output,
-        threads: rr.threads.unwrap_or(0) as usize,
+        threads: rr.threads.unwrap_or(D::THREADS) as usize,
     })
 }

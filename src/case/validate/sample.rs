@@ -3,11 +3,12 @@
 
 use super::check::{material_index, Check};
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::{RawClass, RawCurve, RawSample};
 use crate::case::{GradingClass, Material, SampleSpec};
 
 pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleSpec> {
-    let mat_name = s.material.clone().unwrap_or_else(|| "rock".into());
+    let mat_name = s.material.clone().unwrap_or_else(|| D::MATERIAL.into());
     let material = material_index(c, "sample.material", &mat_name, materials)?;
     let b = s
         .box_
@@ -26,7 +27,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         false,
         "porosity",
     )?;
-    let sides = s.sides.unwrap_or_else(|| vec![5, 10]);
+    let sides = s.sides.unwrap_or_else(|| D::SIDES.to_vec());
     if sides.len() != 2 || sides[0] < 3 || sides[1] < sides[0] || sides[1] > 64 {
         return Err(c.err(
             "sample.sides",
@@ -36,7 +37,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
     let grading = grading(c, s.grading, s.grading_curve)?;
     let d_min_cut = c.non_negative(
         "sample.d_min_cut",
-        s.d_min_cut.unwrap_or(0.0),
+        s.d_min_cut.unwrap_or(D::D_MIN_CUT),
         "d_min_cut (m)",
     )?;
     let dmax = grading.iter().map(|g| g.d[1]).fold(0.0, f64::max);
@@ -60,7 +61,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         sides: (sides[0] as u32, sides[1] as u32),
         min_ellipticity: c.range(
             "sample.min_ellipticity",
-            s.min_ellipticity.unwrap_or(0.5),
+            s.min_ellipticity.unwrap_or(D::MIN_ELLIPTICITY),
             0.0,
             1.0,
             false,
@@ -69,7 +70,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         )?,
         angle_jitter: c.range(
             "sample.angle_jitter",
-            s.angle_jitter.unwrap_or(0.5),
+            s.angle_jitter.unwrap_or(D::ANGLE_JITTER),
             0.0,
             1.0,
             true,
@@ -78,7 +79,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         )?,
         shrink: c.range(
             "sample.shrink",
-            s.shrink.unwrap_or(0.2),
+            s.shrink.unwrap_or(D::SHRINK),
             0.0,
             1.0,
             false,
@@ -87,7 +88,7 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         )?,
         max_trials: c.at_least(
             "sample.max_trials",
-            s.max_trials.unwrap_or(100_000),
+            s.max_trials.unwrap_or(D::MAX_TRIALS),
             1,
             "max_trials",
         )?,
@@ -95,10 +96,10 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         d_min_cut,
         wall_thickness: c.positive(
             "sample.wall_thickness",
-            s.wall_thickness.unwrap_or(0.02),
+            s.wall_thickness.unwrap_or(D::WALL_THICKNESS),
             "wall thickness (m)",
         )?,
-        walls: s.walls.unwrap_or(true),
+        walls: s.walls.unwrap_or(D::WALLS),
     })
 }
 

@@ -2,6 +2,7 @@
 
 use super::check::Check;
 use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawSolver;
 use crate::case::{SolverSpec, TimeStep};
 
@@ -26,7 +27,7 @@ pub(super) fn validate_solver(c: &Check, rs: RawSolver) -> R<SolverSpec> {
         time_step,
         safety: c.range(
             "solver.safety",
-            rs.safety.unwrap_or(0.2),
+            rs.safety.unwrap_or(D::SAFETY),
             0.0,
             1.0,
             false,
@@ -35,7 +36,7 @@ pub(super) fn validate_solver(c: &Check, rs: RawSolver) -> R<SolverSpec> {
         )?,
         check_every: c.at_least(
             "solver.check_every",
-            rs.check_every.unwrap_or(1000),
+            rs.check_every.unwrap_or(D::CHECK_EVERY),
             1,
             "check_every",
         )?,

@@ -2,7 +2,8 @@
 //! damping, friction, mass scaling, step limits and motion overrides.
 
 use super::check::{motion, Check};
-use super::{DEFAULT_PACKING_SELECTIVE, R};
+use super::R;
+use crate::case::defaults as D;
 use crate::case::raw::RawStage;
 use crate::case::{Motion, SolverSpec, Stage, StageKind, TimeStep, WALLS};
 use std::collections::BTreeMap;
@@ -49,18 +50,12 @@ pub(super) fn validate_stage(
     let kind = stage_kind(c, &keys, &kind_word, &s, bodies)?;
     let gravity = match &s.gravity {
         Some(g) => c.pair(&k("gravity"), g)?,
-        None => [0.0, -9.81],
+        None => D::GRAVITY,
     };
-    let default_max = match kind {
-        StageKind::Settle { .. } => 400_000,
-        StageKind::Relax { .. } => 200_000,
-        _ => u64::MAX,
-    };
+    let default_max = D::MAX_STEPS.of(&kind).unwrap_or(u64::MAX);
     let motion = motion_overrides(c, &keys, s.motion.clone().unwrap_or_default(), bodies)?;
     let kinetic_damping = {
-        let on = s
-            .kinetic_damping
-            .unwrap_or(matches!(kind, StageKind::Relax { .. }));
+        let on = s.kinetic_damping.unwrap_or(D::KINETIC_DAMPING.of(&kind));
         if on && !matches!(kind, StageKind::Settle { .. } | StageKind::Relax { .. }) {
             return Err(c.err(&k("kinetic_damping"), "kinetic damping stops the motion at every peak of the kinetic energy: only settle and relax stages take it"));
         }
@@ -75,12 +70,10 @@ pub(super) fn validate_stage(
     };
     Ok(Stage {
         safety,
-        velocity_reset_every: s.velocity_reset_every.unwrap_or(0),
+        velocity_reset_every: s.velocity_reset_every.unwrap_or(D::VELOCITY_RESET_EVERY),
         kinetic_damping,
         local_damping: local_damping(c, &keys, s.local_damping, &kind, kinetic_damping)?,
-        friction: s
-            .friction
-            .unwrap_or(!matches!(kind, StageKind::Settle { .. })),
+        friction: s.friction.unwrap_or(D::FRICTION.of(&kind)),
         mass_scaling: mass_scaling(c, &keys, s.mass_scaling, &kind)?,
         selective_mass_scaling: selective_mass_scaling(c, &keys, s.selective_mass_scaling, &kind)?,
         max_steps: c.at_least(
@@ -91,17 +84,12 @@ pub(super) fn validate_stage(
         )?,
         record_every: c.at_least(
             &k("record_every"),
-            s.record_every
-                .unwrap_or(if matches!(kind, StageKind::Compress { .. }) {
-                    200
-                } else {
-                    100
-                }),
+            s.record_every.unwrap_or(D::RECORD_EVERY.of(&kind)),
             1,
             "record_every",
         )?,
         inflation_steps: matches!(kind, StageKind::Settle { .. })
-            .then(|| s.inflation_steps.unwrap_or(10_000)),
+            .then(|| s.inflation_steps.unwrap_or(D::INFLATION_STEPS)),
         name,
         kind,
         gravity,
@@ -143,7 +131,7 @@ fn stage_kind(
             Ok(StageKind::Settle {
                 until_max_overlap: c.range(
                     &k("until_max_overlap"),
-                    s.until_max_overlap.unwrap_or(0.005),
+                    s.until_max_overlap.unwrap_or(D::UNTIL_MAX_OVERLAP),
                     0.0,
                     1.0,
                     false,
@@ -160,7 +148,7 @@ fn stage_kind(
             Ok(StageKind::Relax {
                 until_kinetic_ratio: c.range(
                     &k("until_kinetic_ratio"),
-                    s.until_kinetic_ratio.unwrap_or(1e-4),
+                    s.until_kinetic_ratio.unwrap_or(D::UNTIL_KINETIC_RATIO),
                     0.0,
                     1.0,
                     false,
@@ -185,12 +173,12 @@ fn stage_kind(
             Ok(StageKind::Compress {
                 platen_velocity: c.positive(
                     &k("platen_velocity"),
-                    s.platen_velocity.unwrap_or(0.2),
+                    s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
                     "platen velocity (m/s, downward)",
                 )?,
                 until_strain: c.range(
                     &k("until_strain"),
-                    s.until_strain.unwrap_or(0.025),
+                    s.until_strain.unwrap_or(D::UNTIL_STRAIN),
                     0.0,
                     1.0,
                     false,
@@ -251,13 +239,10 @@ fn local_damping(
 ) -> R<f64> {
     c.range(
         &keys.k("local_damping"),
+        // see the defaults' doc for why
         raw.unwrap_or(match kind {
-            // packing: light damping lets the particles rearrange (README, decisions)
-            StageKind::Settle { .. } => 0.1,
-            // kinetic damping works best undamped: local damping overdamps the slow modes
-            // and stretches its cycles
-            StageKind::Relax { .. } if !kinetic_damping => 0.7,
-            _ => 0.0,
+            StageKind::Relax { .. } if !kinetic_damping => D::LOCAL_DAMPING_RELAX_UNDAMPED,
+            _ => D::LOCAL_DAMPING.of(kind),
         }),
         0.0,
         1.0,
@@ -268,7 +253,7 @@ fn local_damping(
 }
 
 fn mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &StageKind) -> R<f64> {
-    let kappa = raw.unwrap_or(1.0);
+    let kappa = raw.unwrap_or(D::MASS_SCALING);
     if !(kappa.is_finite() && kappa >= 1.0) {
         return Err(c.err(
             &keys.k("mass_scaling"),
@@ -287,12 +272,7 @@ fn mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &StageKind) -> R
 fn selective_mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &StageKind) -> R<f64> {
     let q = c.range(
         &keys.k("selective_mass_scaling"),
-        // packing stages end in an equilibrium that inertia does not shape: light
-        // selective scaling by default (README, decisions); measurements exact
-        raw.unwrap_or(match kind {
-            StageKind::Settle { .. } | StageKind::Relax { .. } => DEFAULT_PACKING_SELECTIVE,
-            _ => 0.0,
-        }),
+        raw.unwrap_or(D::SELECTIVE_MASS_SCALING.of(kind)),
         0.0,
         0.5,
         true,
