@@ -158,6 +158,45 @@ fn wall_id(name: &str) -> Option<i32> {
 
 /// Builds the whole scene of a case.
 pub fn build(case: &Case) -> Result<Scene, CaseError> {
+    crate::sample::cost::check(case)?;
+    let scene = build_unchecked(case)?;
+    check_triangles(case, &scene)?;
+    Ok(scene)
+}
+
+/// Every triangle of the scene, inflated and (particles) shrunken, must have a positive area as
+/// the element computes it; the bounds of the case's keys make it so, and this makes sure no
+/// case reaches the model with a flat or inverted triangle.
+fn check_triangles(case: &Case, scene: &Scene) -> Result<(), CaseError> {
+    for b in &scene.bodies {
+        let flat = |nodes: &[Vec2]| {
+            b.mesh.tris.iter().any(|t| {
+                let xs = t.map(|i| nodes[i as usize]);
+                crate::fem::element::reference(&xs).is_none()
+            })
+        };
+        let shrunk_flat = b.shrunk.as_deref().is_some_and(flat);
+        if flat(&b.mesh.nodes) || shrunk_flat {
+            let key = match b.kind {
+                BodyKind::Particle { .. } => "sample.shrink".to_string(),
+                BodyKind::Wall if case.bodies.iter().all(|x| x.name != b.name) => {
+                    "sample.wall_thickness".to_string()
+                }
+                _ => format!("body.{}.polygon", b.name),
+            };
+            return Err(case.source.error(
+                &key,
+                format!(
+                    "body {} has a triangle too small to keep its shape in floating point at its position: give larger bodies, or a larger sample.shrink for particles",
+                    b.name
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn build_unchecked(case: &Case) -> Result<Scene, CaseError> {
     let mut scene = Scene::default();
     if let Some(s) = &case.sample {
         let (cls, parts) = draw(case, s);

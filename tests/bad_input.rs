@@ -348,3 +348,74 @@ fn fracture_settings_must_be_positive() {
         &["fracture.fracture_energy_i", "must be > 0"],
     );
 }
+
+/// Runs `fdem check` on `text`; checks exit code 2, the expected parts of the message, and that
+/// the refusal is immediate.
+fn check_refuses(text: &str, expect: &[&str]) {
+    let d = Dir::new();
+    d.write("case.toml", text);
+    let t0 = std::time::Instant::now();
+    let o = d.fdem(&["check", "case.toml"]);
+    let err = stderr(&o);
+    assert!(
+        t0.elapsed().as_secs_f64() < 10.0,
+        "check took {:?}",
+        t0.elapsed()
+    );
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "message {err:?} lacks {e:?}");
+    }
+    assert!(
+        !err.contains("internal error") && !err.contains("panicked"),
+        "{err}"
+    );
+}
+
+#[test]
+fn huge_box_is_refused_at_once() {
+    // used to hang: drawing particles for a 1e299 m box never ended
+    check_refuses(
+        &with("box = [0.12, 0.12]", "box = [1e299, 0.12]"),
+        &[
+            "case.toml:14:7: sample.box = [1e299, 0.12]",
+            "at most 1e6 m",
+        ],
+    );
+    // within the length limit, but far too many particles
+    check_refuses(
+        &with("box = [0.12, 0.12]", "box = [1e4, 1e4]"),
+        &["sample.box", "particles", "limit of 1e6"],
+    );
+}
+
+#[test]
+fn tiny_shrink_is_refused_with_a_message_about_the_input() {
+    // used to end in an internal error from the model: the shrunken meshes were flattened by
+    // rounding, and their inflated copies had triangles of zero area
+    check_refuses(
+        &with("[mesh]", "shrink = 2e-10\n[mesh]"),
+        &["sample.shrink = 2e-10", "use a larger sample.shrink"],
+    );
+    // a shrink the same case can still take
+    let d = Dir::new();
+    d.write("case.toml", &with("[mesh]", "shrink = 1e-5\n[mesh]"));
+    let o = d.fdem(&["check", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn too_many_triangles_or_trials_are_refused() {
+    check_refuses(
+        &with("element_size = 0.3", "element_size = 1e-4"),
+        &["mesh.element_size", "triangles", "limit of 5e6"],
+    );
+    check_refuses(
+        &with("[mesh]", "max_trials = 100000000000\n[mesh]"),
+        &["sample.max_trials", "at most 10000000"],
+    );
+    check_refuses(
+        "[materials.rock]\n[[body]]\nname = \"far\"\npolygon = [[0.0, 0.0], [1e7, 0.0], [1e7, 1.0]]\n",
+        &["body.far.polygon", "at most 1e6 m"],
+    );
+}

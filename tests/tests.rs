@@ -5,6 +5,7 @@ mod util;
 mod bad_input;
 mod compress;
 mod fracture;
+mod fuzz;
 mod generate;
 mod relax;
 mod solver;

@@ -197,7 +197,7 @@ pub const CHECKPOINT_EVERY: u64 = 0;
 /// Most particles a sample may have (estimated from the grading and the box before drawing).
 pub const MAX_PARTICLES: f64 = 1e6;
 /// Most triangles a case may have (estimated before meshing: particles, walls and bodies).
-pub const MAX_TRIANGLES: f64 = 1e7;
+pub const MAX_TRIANGLES: f64 = 5e6;
 /// Largest coordinate magnitude or length in the case (m): the box, the wall thickness, the
 /// grading's diameters, body polygons and element sizes.
 pub const MAX_LENGTH: f64 = 1e6;

@@ -11,7 +11,11 @@
 //!    random positions without overlap (shrunken Monte-Carlo placement, eq. 13).
 //! 4. [`inflate`] — porosity `n0` of the shrunken sample (eq. 14), inflation factor
 //!    `λ = √((1 − n)/(1 − n0))` (eq. 20) and scaling `x' = x_O + λ (x − x_O)` (eq. 21).
+//!
+//! Before any of it, [`cost`] estimates the particles and triangles of the case from its keys and
+//! refuses a case beyond the documented limits.
 
+pub mod cost;
 pub mod grading;
 pub mod inflate;
 pub mod placement;

@@ -83,6 +83,15 @@ fn body_polygon(c: &Check, key: &str, pts: &[Vec<f64>]) -> R<Vec<geom::Vec2>> {
     for p in pts {
         polygon.push(c.pair(key, p)?);
     }
+    if polygon
+        .iter()
+        .any(|p| p[0].abs().max(p[1].abs()) > D::MAX_LENGTH)
+    {
+        return Err(c.err(
+            key,
+            format!("coordinates must be at most {:.0e} m in magnitude (fdem's limit on lengths, docs/case-format.md)", D::MAX_LENGTH),
+        ));
+    }
     if polygon.len() < 3 {
         return Err(c.err(key, "a polygon needs at least 3 vertices"));
     }

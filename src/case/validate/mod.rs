@@ -39,6 +39,9 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
         None => None,
         Some(s) => Some(sample::validate_sample(&c, s, &materials)?),
     };
+    if let Some(s) = &sample {
+        sample::check_shrink(&c, s, &mesh)?;
+    }
     let bodies = bodies::validate_bodies(
         &c,
         raw.body.unwrap_or_default(),

@@ -5,7 +5,7 @@ use super::check::{material_index, Check};
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::{RawClass, RawCurve, RawSample};
-use crate::case::{GradingClass, Material, SampleSpec};
+use crate::case::{GradingClass, Material, MeshSpec, SampleSpec};
 
 pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleSpec> {
     let mat_name = s.material.clone().unwrap_or_else(|| D::MATERIAL.into());
@@ -16,6 +16,12 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
     let [width, height] = c.pair("sample.box", &b)?;
     if width <= 0.0 || height <= 0.0 {
         return Err(c.err("sample.box", "width and height must be > 0"));
+    }
+    if width.max(height) > D::MAX_LENGTH {
+        return Err(c.err(
+            "sample.box",
+            format!("width and height must be at most {:.0e} m (fdem's limit on lengths, docs/case-format.md)", D::MAX_LENGTH),
+        ));
     }
     let porosity = c.range(
         "sample.porosity",
@@ -86,21 +92,60 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
             false,
             "shrink factor ω",
         )?,
-        max_trials: c.at_least(
-            "sample.max_trials",
-            s.max_trials.unwrap_or(D::MAX_TRIALS),
-            1,
-            "max_trials",
-        )?,
+        max_trials: max_trials(c, s.max_trials.unwrap_or(D::MAX_TRIALS))?,
         grading,
         d_min_cut,
-        wall_thickness: c.positive(
-            "sample.wall_thickness",
-            s.wall_thickness.unwrap_or(D::WALL_THICKNESS),
-            "wall thickness (m)",
-        )?,
+        wall_thickness: wall_thickness(c, s.wall_thickness.unwrap_or(D::WALL_THICKNESS))?,
         walls: s.walls.unwrap_or(D::WALLS),
     })
+}
+
+fn max_trials(c: &Check, v: u64) -> R<u64> {
+    let v = c.at_least("sample.max_trials", v, 1, "max_trials")?;
+    if v > D::MAX_TRIALS_LIMIT {
+        return Err(c.err(
+            "sample.max_trials",
+            format!(
+                "max_trials must be at most {} (fdem's limit, docs/case-format.md)",
+                D::MAX_TRIALS_LIMIT
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+fn wall_thickness(c: &Check, v: f64) -> R<f64> {
+    let v = c.positive("sample.wall_thickness", v, "wall thickness (m)")?;
+    if v > D::MAX_LENGTH {
+        return Err(c.err(
+            "sample.wall_thickness",
+            format!("wall thickness must be at most {:.0e} m (fdem's limit on lengths, docs/case-format.md)", D::MAX_LENGTH),
+        ));
+    }
+    Ok(v)
+}
+
+/// The shrunken particles' elements must stay large against the rounding of their node
+/// coordinates (about 1e-16 × the box's size): `shrink × element_size × d_min` at least
+/// [`D::MIN_SHRUNK_EDGE_RATIO`] × the box's larger side.
+pub(super) fn check_shrink(c: &Check, s: &SampleSpec, mesh: &MeshSpec) -> R<()> {
+    let d_min = s
+        .grading
+        .iter()
+        .map(|g| g.d[0].max(s.d_min_cut))
+        .fold(f64::INFINITY, f64::min);
+    let edge = s.shrink * mesh.element_size * d_min;
+    let side = s.width.max(s.height);
+    if edge < D::MIN_SHRUNK_EDGE_RATIO * side {
+        return Err(c.err(
+            "sample.shrink",
+            format!(
+                "the shrunken particles' elements (shrink × mesh.element_size × smallest diameter = {edge:.3e} m) must be at least {:.0e} × the box's larger side ({side} m), or rounding flattens them; use a larger sample.shrink",
+                D::MIN_SHRUNK_EDGE_RATIO
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Exactly one of `grading` (classes) and `grading_curve`.
