@@ -207,7 +207,7 @@ fn mutate(text: &str, rng: &mut Pcg64) -> String {
             out[i] = format!("{k} = {new}");
         }
         // a table header or a key line duplicated
-        4 => {
+        4 if !lines.is_empty() => {
             let i = rng.random_range(0..lines.len());
             let j = rng.random_range(0..=lines.len());
             out.insert(j, lines[i].to_string());
