@@ -419,3 +419,45 @@ fn too_many_triangles_or_trials_are_refused() {
         &["body.far.polygon", "at most 1e6 m"],
     );
 }
+
+/// The compress stage's modulus protocol keys: a window outside the test or reversed, an unknown
+/// wall, and either key in a stage that is not a compress stage.
+#[test]
+fn modulus_protocol_keys_are_checked() {
+    let stage = |extra: &str| {
+        format!(
+            "{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nuntil_strain = 0.02\n{extra}\n"
+        )
+    };
+    let line = SMALL_SAMPLE.lines().count() + 6;
+    rejects(
+        &stage("modulus_window = [0.01, 0.03]"),
+        &[],
+        &[&format!("case.toml:{line}:"), "stage.load.modulus_window", "until_strain = 0.02"],
+    );
+    rejects(
+        &stage("modulus_window = [0.015, 0.01]"),
+        &[],
+        &["stage.load.modulus_window", "0 <= e1 < e2"],
+    );
+    rejects(
+        &stage("modulus_window = \"linear\""),
+        &[],
+        &["stage.load.modulus_window", "\"auto\""],
+    );
+    rejects(
+        &stage("modulus_window = [0.01, nan]"),
+        &[],
+        &["stage.load.modulus_window", "finite"],
+    );
+    rejects(
+        &stage("modulus_from = \"side\""),
+        &[],
+        &["stage.load.modulus_from", "\"bottom\""],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nmodulus_from = \"top\"\n"),
+        &[],
+        &["stage.rest.modulus_from", "compress stages"],
+    );
+}

@@ -180,6 +180,10 @@ pub enum StageKind {
     Compress {
         platen_velocity: f64,
         until_strain: f64,
+        /// The strain window of the modulus fit (`docs/theory.md` §8).
+        modulus_window: ModulusWindow,
+        /// The wall whose stress the modulus is read from.
+        modulus_from: ModulusFrom,
     },
     Dynamic {
         duration: Option<f64>,

@@ -91,6 +91,7 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             StageKind::Compress {
                 platen_velocity,
                 until_strain,
+                ..
             } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
             StageKind::Dynamic { duration: Some(d) } => ((d / dt).ceil() as u64).min(st.max_steps),
             _ => st.max_steps,

@@ -14,7 +14,7 @@
 
 use super::relax::{extent, sample_top};
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
-use crate::case::{ModulusFrom, ModulusWindow, Motion, Stage, StageKind};
+use crate::case::{Motion, Stage, StageKind};
 use crate::error::Failure;
 use crate::io::record::{num, Records};
 use crate::io::summary::StageSummary;
@@ -190,6 +190,7 @@ impl Compress {
             StageKind::Compress {
                 platen_velocity,
                 until_strain,
+                ..
             } => (platen_velocity, until_strain),
             _ => unreachable!("a compress state belongs to a compress stage"),
         }
@@ -231,6 +232,14 @@ impl Protocol for Compress {
         cx: &mut StepCx,
         out: &mut StageSummary,
     ) -> Result<(), Failure> {
+        let StageKind::Compress {
+            modulus_window: window,
+            modulus_from: from,
+            ..
+        } = cx.stage.kind
+        else {
+            unreachable!("a compress state belongs to a compress stage")
+        };
         out.compress = Some(super::compress_summary::summarize(
             &self.rows,
             self.start,
@@ -238,8 +247,8 @@ impl Protocol for Compress {
             self.weight,
             (self.platen.width, self.platen.h0),
             &cx.stage.name,
-            ModulusWindow::Auto,
-            ModulusFrom::Top,
+            window,
+            from,
         ));
         Ok(())
     }

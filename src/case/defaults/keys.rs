@@ -63,6 +63,8 @@ pub const KEYS: &[Key] = &[
     key("stage.until_kinetic_ratio", "–", Num(UNTIL_KINETIC_RATIO), "relax: stop when the kinetic energy / its peak is below, in (0, 1)"),
     key("stage.platen_velocity", "m/s", Num(PLATEN_VELOCITY), "compress: top platen speed, downward"),
     key("stage.until_strain", "–", Num(UNTIL_STRAIN), "compress: platen displacement / sample height at the stage start, in (0, 1)"),
+    ext("stage.modulus_window", "–", Text("\"auto\""), "compress: strain window of the modulus fit, `\"auto\"` (stress ≥ 30 % of its peak) or `[e1, e2]` with 0 ≤ e1 < e2 ≤ until_strain"),
+    ext("stage.modulus_from", "–", Text("\"top\""), "compress: the wall whose stress the modulus is fitted to, `\"top\"`, `\"bottom\"` or `\"mean\"`"),
     key("stage.duration", "s", Text("none"), "dynamic: simulated time; a dynamic stage needs it or `max_steps`"),
     key("stage.record_every", "steps", Rule(|| RECORD_EVERY.render(|n| n.to_string())), "rows of stress_strain.csv and bodies.csv"),
     key("stage.motion", "–", Text("{}"), "per-body motion overrides for this stage, `{ block = \"fixed\" }`"),

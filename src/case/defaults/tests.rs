@@ -133,6 +133,8 @@ fn every_raw_key_is_in_the_table() {
                 "until_kinetic_ratio",
                 "platen_velocity",
                 "until_strain",
+                "modulus_window",
+                "modulus_from",
                 "record_every",
                 "duration",
                 "motion",

@@ -5,7 +5,9 @@ use super::check::{motion, Check};
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::RawStage;
-use crate::case::{Motion, SolverSpec, Stage, StageKind, TimeStep, WALLS};
+use crate::case::{
+    ModulusFrom, ModulusWindow, Motion, SolverSpec, Stage, StageKind, TimeStep, WALLS,
+};
 use std::collections::BTreeMap;
 
 /// The key paths of one stage: `stage.NAME.…` or `stage[i].…`.
@@ -117,12 +119,20 @@ fn stage_kind(
             Ok(())
         }
     };
-    let compress_key = if s.platen_velocity.is_some() {
-        "platen_velocity"
-    } else {
-        "until_strain"
-    };
-    let has_compress_key = s.platen_velocity.is_some() || s.until_strain.is_some();
+    // the first compress-only key present, if any
+    let compress_key = [
+        ("platen_velocity", s.platen_velocity.is_some()),
+        ("until_strain", s.until_strain.is_some()),
+        ("modulus_window", s.modulus_window.is_some()),
+        ("modulus_from", s.modulus_from.is_some()),
+    ]
+    .into_iter()
+    .find(|k| k.1)
+    .map_or("platen_velocity", |k| k.0);
+    let has_compress_key = s.platen_velocity.is_some()
+        || s.until_strain.is_some()
+        || s.modulus_window.is_some()
+        || s.modulus_from.is_some();
     match kind_word {
         "settle" => {
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
@@ -170,21 +180,24 @@ fn stage_kind(
             if !missing.is_empty() {
                 return Err(c.err(&k("kind"), format!("a compress stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))));
             }
+            let until_strain = c.range(
+                &k("until_strain"),
+                s.until_strain.unwrap_or(D::UNTIL_STRAIN),
+                0.0,
+                1.0,
+                false,
+                false,
+                "until_strain",
+            )?;
             Ok(StageKind::Compress {
                 platen_velocity: c.positive(
                     &k("platen_velocity"),
                     s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
                     "platen velocity (m/s, downward)",
                 )?,
-                until_strain: c.range(
-                    &k("until_strain"),
-                    s.until_strain.unwrap_or(D::UNTIL_STRAIN),
-                    0.0,
-                    1.0,
-                    false,
-                    false,
-                    "until_strain",
-                )?,
+                until_strain,
+                modulus_window: modulus_window(c, &k("modulus_window"), s, until_strain)?,
+                modulus_from: modulus_from(c, &k("modulus_from"), s)?,
             })
         }
         "dynamic" => {
@@ -286,4 +299,46 @@ fn selective_mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &Stage
         ));
     }
     Ok(q)
+}
+
+/// `modulus_window`: `"auto"` or `[e1, e2]` with 0 ≤ e1 < e2 ≤ `until_strain`.
+fn modulus_window(c: &Check, key: &str, s: &RawStage, until: f64) -> R<ModulusWindow> {
+    let allowed = "allowed: \"auto\", or [e1, e2] with 0 <= e1 < e2 <= until_strain (absolute strains)";
+    match &s.modulus_window {
+        None => Ok(ModulusWindow::Auto),
+        Some(toml::Value::String(w)) if w == "auto" => Ok(ModulusWindow::Auto),
+        Some(toml::Value::Array(a)) if a.len() == 2 => {
+            let num = |v: &toml::Value| match v {
+                toml::Value::Float(x) => Some(*x),
+                toml::Value::Integer(i) => Some(*i as f64),
+                _ => None,
+            };
+            match (num(&a[0]), num(&a[1])) {
+                (Some(e1), Some(e2)) => {
+                    c.finite(key, e1)?;
+                    c.finite(key, e2)?;
+                    if e1 >= 0.0 && e1 < e2 && e2 <= until {
+                        Ok(ModulusWindow::Strain([e1, e2]))
+                    } else {
+                        Err(c.err(key, format!("[{e1}, {e2}] is not a window inside the test (until_strain = {until}); {allowed}")))
+                    }
+                }
+                _ => Err(c.err(key, format!("the strains must be numbers; {allowed}"))),
+            }
+        }
+        Some(_) => Err(c.err(key, allowed)),
+    }
+}
+
+/// `modulus_from`: `"top"`, `"bottom"` or `"mean"`.
+fn modulus_from(c: &Check, key: &str, s: &RawStage) -> R<ModulusFrom> {
+    match s.modulus_from.as_deref() {
+        None | Some("top") => Ok(ModulusFrom::Top),
+        Some("bottom") => Ok(ModulusFrom::Bottom),
+        Some("mean") => Ok(ModulusFrom::Mean),
+        Some(other) => Err(c.err(
+            key,
+            format!("unknown wall \"{other}\"; allowed: \"top\", \"bottom\", \"mean\""),
+        )),
+    }
 }
