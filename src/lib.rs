@@ -16,6 +16,7 @@
 pub mod case;
 pub mod cli;
 pub mod contact;
+pub mod ensemble;
 pub mod error;
 pub mod fem;
 pub mod fracture;

@@ -1,7 +1,8 @@
-//! Command line: `fdem run | generate | check | verify` (the contract's §Command line, see
+//! Command line: `fdem run | generate | check | verify | ensemble` (the contract's §Command line, see
 //! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
 mod check;
+mod ensemble;
 mod generate;
 mod logger;
 mod run;
@@ -10,6 +11,8 @@ use crate::case::{self, Case};
 use crate::error::{CaseError, Failure};
 use clap::{ArgAction, Args, Parser, Subcommand};
 use std::path::PathBuf;
+
+pub use run::RunArgs;
 
 #[derive(Parser, Debug)]
 #[command(name = "fdem", version, about = "2-D FEM/DEM for coarse granular materials: sample generation, confined compression", long_about = None)]
@@ -45,7 +48,7 @@ pub struct CaseArgs {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Generate the sample and run every stage of the case
-    Run(CaseArgs),
+    Run(RunArgs),
     /// Generate the sample only: grading → polygons → placement → mesh → inflation
     Generate(CaseArgs),
     /// Validate the case and print what would be built and its estimated cost
@@ -65,6 +68,14 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
+    Ensemble {
+        /// The folder whose subfolders hold the replicas' summary.json
+        dir: PathBuf,
+        /// Print nothing but errors
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 /// Runs one parsed command line.
@@ -79,6 +90,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             output,
             quiet,
         } => crate::verify::run(quick, output.as_deref(), quiet),
+        Command::Ensemble { dir, quiet } => ensemble::ensemble(&dir, quiet),
     }
 }
 

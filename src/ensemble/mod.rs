@@ -1,0 +1,281 @@
+//! Ensembles of replicas: the same case run with several seeds, each into its own folder
+//! (`fdem run CASE --replicas N` writes `OUT/seed_NNNN/`; a cluster array job may write any
+//! names). [`collect`] reads every subfolder of `OUT` that holds a `summary.json` and gathers, per
+//! replica, the quantities of [`quantities`]; [`Ensemble::to_json`] and [`Ensemble::to_csv`]
+//! give the texts of `ensemble.json` and `ensemble.csv` with each quantity's [`Stat`].
+//! Nothing here writes a file. See `docs/replicas.md`.
+
+pub mod curve;
+pub mod stats;
+
+pub use stats::Stat;
+
+use crate::error::{CaseError, Origin};
+use serde_json::{json, Map, Value};
+use std::path::Path;
+
+/// The quantities read from the compress stage's summary (the last compress stage), by their
+/// `summary.json` names. Any of them may be absent (an older summary, no compress stage, an
+/// undefined fit): the replica then has no value for it.
+pub const COMPRESS_KEYS: [&str; 4] = [
+    "constrained_modulus",
+    "secant_modulus",
+    "k0",
+    "k0_incremental",
+];
+
+/// Every per-replica quantity, in the column order of `ensemble.csv`: `porosity` (the settled
+/// porosity `porosity_settled` of the last settle stage, else `sample.porosity_achieved`), the
+/// [`COMPRESS_KEYS`], then the stress at each of [`curve::STRAINS`].
+pub fn quantities() -> Vec<&'static str> {
+    let mut q = vec!["porosity"];
+    q.extend(COMPRESS_KEYS);
+    q.extend(curve::STRAINS.iter().map(|s| s.1));
+    q
+}
+
+/// One finished replica.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replica {
+    pub seed: u64,
+    /// The subfolder's name (relative to the ensemble folder).
+    pub folder: String,
+    /// One value per entry of [`quantities`]; `None` where the replica lacks it.
+    pub values: Vec<Option<f64>>,
+}
+
+/// A subfolder with a `summary.json` that is not a finished replica, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    pub folder: String,
+    pub reason: String,
+}
+
+/// The collected replicas (sorted by seed), the skipped folders (sorted by name) and each
+/// quantity's statistics (in [`quantities`] order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ensemble {
+    pub replicas: Vec<Replica>,
+    pub skipped: Vec<Skipped>,
+    pub stats: Vec<(&'static str, Stat)>,
+}
+
+/// Reads every direct subfolder of `dir` that holds a `summary.json`. A summary with an `error`
+/// (a failed or interrupted run) or without a seed is skipped, with the reason. Fails (exit 2) when
+/// `dir` is not a folder, when no finished replica is found, when two folders hold the same seed,
+/// or when a `stress_strain.csv` is malformed (the error names its file and line).
+pub fn collect(dir: &Path) -> Result<Ensemble, CaseError> {
+    let fail = |file: &Path, message: String| CaseError {
+        file: Some(file.to_path_buf()),
+        ..CaseError::new(message)
+    };
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| fail(dir, format!("cannot read the ensemble folder: {e}")))?;
+    let mut folders: Vec<(String, std::path::PathBuf)> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join("summary.json").is_file())
+        .map(|p| {
+            (
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned(),
+                p,
+            )
+        })
+        .collect();
+    folders.sort();
+    let (mut replicas, mut skipped) = (Vec::new(), Vec::new());
+    for (name, path) in &folders {
+        match read_replica(name, path)? {
+            Ok(r) => replicas.push(r),
+            Err(reason) => skipped.push(Skipped {
+                folder: name.clone(),
+                reason,
+            }),
+        }
+    }
+    replicas.sort_by(|a: &Replica, b| a.seed.cmp(&b.seed).then(a.folder.cmp(&b.folder)));
+    if let Some(w) = replicas.windows(2).find(|w| w[0].seed == w[1].seed) {
+        let msg = format!(
+            "seed {} is in two folders, {} and {}: each seed may be counted once",
+            w[0].seed, w[0].folder, w[1].folder
+        );
+        return Err(fail(dir, msg));
+    }
+    if replicas.is_empty() {
+        let msg = if skipped.is_empty() {
+            "the folder holds no replica: no subfolder has a summary.json (write one with `fdem run CASE \
+             --replicas N --output FOLDER`, or one `fdem run CASE --set run.seed=S --output \
+             FOLDER/seed_NNNN` per seed)"
+                .to_string()
+        } else {
+            let list: Vec<String> = skipped
+                .iter()
+                .map(|s| format!("{} ({})", s.folder, s.reason))
+                .collect();
+            format!("the folder holds no finished replica: {}", list.join("; "))
+        };
+        return Err(fail(dir, msg));
+    }
+    let stats = quantities()
+        .into_iter()
+        .enumerate()
+        .map(|(i, q)| (q, Stat::of(replicas.iter().map(|r| r.values[i]))))
+        .collect();
+    Ok(Ensemble {
+        replicas,
+        skipped,
+        stats,
+    })
+}
+
+/// One subfolder: `Ok(Ok(replica))`, `Ok(Err(why it is skipped))`, or an error that stops the
+/// collection (a malformed `stress_strain.csv`).
+fn read_replica(name: &str, path: &Path) -> Result<Result<Replica, String>, CaseError> {
+    let file = path.join("summary.json");
+    let text = match std::fs::read_to_string(&file) {
+        Ok(t) => t,
+        Err(e) => return Ok(Err(format!("cannot read summary.json: {e}"))),
+    };
+    let s: Value = match serde_json::from_str(&text) {
+        Ok(v) => v,
+        Err(e) => return Ok(Err(format!("summary.json is not valid JSON: {e}"))),
+    };
+    if let Some(e) = s.get("error").filter(|e| !e.is_null()) {
+        let e = e.as_str().map_or_else(|| e.to_string(), str::to_string);
+        return Ok(Err(format!("the run did not finish: {e}")));
+    }
+    let Some(seed) = s["seed"].as_u64() else {
+        return Ok(Err("summary.json has no seed".to_string()));
+    };
+    let stages = s["stages"].as_array().map(Vec::as_slice).unwrap_or(&[]);
+    let last = |kind: &str| stages.iter().rev().find(|st| st["kind"] == kind);
+    let porosity = last("settle")
+        .and_then(|st| st["porosity_settled"].as_f64())
+        .or_else(|| s["sample"]["porosity_achieved"].as_f64());
+    let compress = last("compress");
+    let mut values = vec![porosity];
+    for k in COMPRESS_KEYS {
+        let v = compress.and_then(|st| st.get(k)).or_else(|| s.get(k));
+        values.push(v.and_then(Value::as_f64));
+    }
+    let csv = path.join("stress_strain.csv");
+    let points = match std::fs::read_to_string(&csv) {
+        Ok(t) => curve::parse(&t).map_err(|(line, message)| CaseError {
+            file: Some(csv.clone()),
+            origin: Origin::File { line, col: 1 },
+            ..CaseError::new(message)
+        })?,
+        Err(_) => Vec::new(),
+    };
+    values.extend(
+        curve::STRAINS
+            .iter()
+            .map(|&(e, _)| curve::stress_at(&points, e)),
+    );
+    Ok(Ok(Replica {
+        seed,
+        folder: name.to_string(),
+        values,
+    }))
+}
+
+impl Ensemble {
+    /// The statistics of one quantity by its name.
+    pub fn stat(&self, quantity: &str) -> Option<&Stat> {
+        self.stats.iter().find(|s| s.0 == quantity).map(|s| &s.1)
+    }
+
+    /// `ensemble.json`: the strains of the stress columns, the replicas (by seed) with their
+    /// quantities (`null` where absent), `statistics` keyed by quantity, and the skipped folders.
+    pub fn to_json(&self) -> Value {
+        let names = quantities();
+        let replicas: Vec<Value> = self
+            .replicas
+            .iter()
+            .map(|r| {
+                let mut o = Map::new();
+                o.insert("seed".into(), json!(r.seed));
+                o.insert("folder".into(), json!(r.folder));
+                for (q, v) in names.iter().zip(&r.values) {
+                    o.insert(q.to_string(), json!(v));
+                }
+                Value::Object(o)
+            })
+            .collect();
+        let statistics: Map<String, Value> = self
+            .stats
+            .iter()
+            .map(|(q, s)| (q.to_string(), json!(s)))
+            .collect();
+        let skipped: Vec<Value> = self
+            .skipped
+            .iter()
+            .map(|s| json!({ "folder": s.folder, "reason": s.reason }))
+            .collect();
+        json!({
+            "fdem_version": env!("CARGO_PKG_VERSION"),
+            "count": self.replicas.len(),
+            "quantities": names,
+            "strains": curve::STRAINS.iter().map(|s| s.0).collect::<Vec<_>>(),
+            "replicas": replicas,
+            "statistics": statistics,
+            "skipped": skipped,
+        })
+    }
+
+    /// `ensemble.csv`: a header `seed,folder,QUANTITY…`, one row per replica (by seed), then four
+    /// rows whose `seed` field is `mean`, `sd`, `se` and `n`. Missing values are empty; numbers
+    /// are shortest round-trip decimals (as in `stress_strain.csv`).
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("seed,folder");
+        for q in quantities() {
+            out.push(',');
+            out.push_str(q);
+        }
+        out.push('\n');
+        for r in &self.replicas {
+            out.push_str(&format!("{},{}", r.seed, csv_field(&r.folder)));
+            for v in &r.values {
+                out.push(',');
+                out.push_str(&num_opt(*v));
+            }
+            out.push('\n');
+        }
+        type Pick = fn(&Stat) -> String;
+        let rows: [(&str, Pick); 4] = [
+            ("mean", |s| num_opt(s.mean)),
+            ("sd", |s| num_opt(s.sd)),
+            ("se", |s| num_opt(s.se)),
+            ("n", |s| s.n.to_string()),
+        ];
+        for (label, pick) in rows {
+            out.push_str(label);
+            out.push(',');
+            for (_, s) in &self.stats {
+                out.push(',');
+                out.push_str(&pick(s));
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+fn num_opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x:e}"))
+}
+
+/// A CSV field, quoted where it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests;
