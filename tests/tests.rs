@@ -4,6 +4,7 @@ mod util;
 
 mod bad_input;
 mod compress;
+mod ensemble;
 mod fracture;
 mod generate;
 mod relax;

@@ -166,12 +166,16 @@ fn csv_and_json_carry_the_replicas_and_the_statistics() {
         "{}",
         lines[3]
     );
+    // sd and se of the moduli: √2 and 1 GPa, to round-off
+    let field = |line: &str, i: usize| line.split(',').nth(i).unwrap().parse::<f64>().unwrap();
+    assert!(lines[4].starts_with("sd,,0e0,"), "{}", lines[4]);
     assert!(
-        lines[4].starts_with("sd,,0e0,1.4142135623730951e9,"),
+        (field(lines[4], 3) - 2f64.sqrt() * 1e9).abs() < 1e-6,
         "{}",
         lines[4]
     );
-    assert!(lines[5].starts_with("se,,0e0,1e9,"), "{}", lines[5]);
+    assert!(lines[5].starts_with("se,,0e0,"), "{}", lines[5]);
+    assert!((field(lines[5], 3) - 1e9).abs() < 1e-6, "{}", lines[5]);
     assert_eq!(lines[6], "n,,2,2,2,2,0,0,0,0,0");
     let j = e.to_json();
     assert_eq!(j["count"], 2);
