@@ -150,13 +150,14 @@ fn replicas(base: &Case, n: u64, jobs: u64, args: &CaseArgs) -> Result<(), Failu
         }
     }
     if !quiet {
+        let (first, last) = (seeds[0], seeds[seeds.len() - 1]);
+        let what = match todo.len() {
+            0 => "all finished".to_string(),
+            k => format!("{k} to run, {} at a time", jobs.min(k)),
+        };
         eprintln!(
-            "{} replicas (seeds {} … {}) into {}: {} to run, {jobs} at a time",
-            n,
-            seeds[0],
-            seeds[seeds.len() - 1],
-            out.display(),
-            todo.len()
+            "{n} replicas (seeds {first} … {last}) into {}: {what}",
+            out.display()
         );
     }
     let results = run_all(&todo, jobs, quiet);
