@@ -1,4 +1,4 @@
-//! Command line: `fdem run | generate | check | verify | ensemble` (the contract's §Command line, see
+//! Command line: `fdem run | generate | check | verify` (the contract's §Command line, see
 //! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
 mod check;
@@ -49,6 +49,14 @@ pub struct CaseArgs {
 pub enum Command {
     /// Generate the sample and run every stage of the case
     Run(RunArgs),
+    /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
+    Ensemble {
+        /// The folder whose subfolders hold the replicas' summary.json
+        dir: PathBuf,
+        /// Print nothing but errors
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Generate the sample only: grading → polygons → placement → mesh → inflation
     Generate(CaseArgs),
     /// Validate the case and print what would be built and its estimated cost
@@ -68,14 +76,6 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
-    /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
-    Ensemble {
-        /// The folder whose subfolders hold the replicas' summary.json
-        dir: PathBuf,
-        /// Print nothing but errors
-        #[arg(long)]
-        quiet: bool,
-    },
 }
 
 /// Runs one parsed command line.
@@ -84,13 +84,13 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Generate(args) => generate::generate(&args),
         Command::Run(args) => run::run(&args),
+        Command::Ensemble { dir, quiet } => ensemble::ensemble(&dir, quiet),
         Command::Check { case, set } => check::check(&case, &set),
         Command::Verify {
             quick,
             output,
             quiet,
         } => crate::verify::run(quick, output.as_deref(), quiet),
-        Command::Ensemble { dir, quiet } => ensemble::ensemble(&dir, quiet),
     }
 }
 
