@@ -2,6 +2,7 @@
 //! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
 mod check;
+mod ensemble;
 mod generate;
 mod logger;
 mod run;
@@ -10,6 +11,8 @@ use crate::case::{self, Case};
 use crate::error::{CaseError, Failure};
 use clap::{ArgAction, Args, Parser, Subcommand};
 use std::path::PathBuf;
+
+pub use run::RunArgs;
 
 #[derive(Parser, Debug)]
 #[command(name = "fdem", version, about = "2-D FEM/DEM for coarse granular materials: sample generation, confined compression", long_about = None)]
@@ -45,7 +48,15 @@ pub struct CaseArgs {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Generate the sample and run every stage of the case
-    Run(CaseArgs),
+    Run(RunArgs),
+    /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
+    Ensemble {
+        /// The folder whose subfolders hold the replicas' summary.json
+        dir: PathBuf,
+        /// Print nothing but errors
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Generate the sample only: grading → polygons → placement → mesh → inflation
     Generate(CaseArgs),
     /// Validate the case and print what would be built and its estimated cost
@@ -73,6 +84,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Generate(args) => generate::generate(&args),
         Command::Run(args) => run::run(&args),
+        Command::Ensemble { dir, quiet } => ensemble::ensemble(&dir, quiet),
         Command::Check { case, set } => check::check(&case, &set),
         Command::Verify {
             quick,
