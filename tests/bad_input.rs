@@ -433,7 +433,11 @@ fn modulus_protocol_keys_are_checked() {
     rejects(
         &stage("modulus_window = [0.01, 0.03]"),
         &[],
-        &[&format!("case.toml:{line}:"), "stage.load.modulus_window", "until_strain = 0.02"],
+        &[
+            &format!("case.toml:{line}:"),
+            "stage.load.modulus_window",
+            "until_strain = 0.02",
+        ],
     );
     rejects(
         &stage("modulus_window = [0.015, 0.01]"),

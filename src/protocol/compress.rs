@@ -241,14 +241,10 @@ impl Protocol for Compress {
             unreachable!("a compress state belongs to a compress stage")
         };
         out.compress = Some(super::compress_summary::summarize(
-            &self.rows,
-            self.start,
-            cx.ctx.previous_ended_by.clone(),
-            self.weight,
-            (self.platen.width, self.platen.h0),
+            self,
             &cx.stage.name,
-            window,
-            from,
+            (window, from),
+            cx.ctx.previous_ended_by.clone(),
         ));
         Ok(())
     }

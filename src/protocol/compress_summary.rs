@@ -3,7 +3,7 @@
 //! started from, and warnings where the test was not a quasi-static measurement.
 
 use super::compress::{
-    Row, Start, SEATING_FRACTION, START_IMBALANCE_BOUND, START_KINETIC_BOUND,
+    Compress, Row, SEATING_FRACTION, START_IMBALANCE_BOUND, START_KINETIC_BOUND,
     WINDOW_IMBALANCE_BOUND,
 };
 use super::modulus;
@@ -19,17 +19,14 @@ fn vertical(r: &Row, from: ModulusFrom) -> f64 {
     }
 }
 
-/// The summary of a compress stage named `name` whose rows are `rows`.
+/// The summary of the compress stage `c` run with the protocol `window`, `from`.
 pub fn summarize(
-    rows: &[Row],
-    start: Start,
-    previous_ended_by: Option<String>,
-    weight: [f64; 2],
-    (box_width, initial_height): (f64, f64),
+    c: &Compress,
     name: &str,
-    window: ModulusWindow,
-    from: ModulusFrom,
+    (window, from): (ModulusWindow, ModulusFrom),
+    previous_ended_by: Option<String>,
 ) -> CompressSummary {
+    let (rows, weight) = (&c.rows[..], c.weight);
     let curve: Vec<(f64, f64)> = rows.iter().map(|r| (r.strain, vertical(r, from))).collect();
     let fit = modulus::fit_window(&curve, window);
     let idx = modulus::window(&curve, window);
@@ -62,7 +59,7 @@ pub fn summarize(
         bottom_stress: first.map_or(0.0, |r| r.bottom),
         lateral_stress: first.map_or(0.0, |r| r.lateral),
         imbalance: first.map_or(0.0, |r| r.imbalance),
-        kinetic_ratio: start.kinetic_ratio,
+        kinetic_ratio: c.start.kinetic_ratio,
         previous_ended_by,
     };
     let mut out = CompressSummary {
@@ -79,8 +76,8 @@ pub fn summarize(
         seating_strain,
         max_imbalance,
         sample_weight: -weight[1],
-        box_width,
-        initial_height,
+        box_width: c.platen.width,
+        initial_height: c.platen.h0,
         start,
         warnings: Vec::new(),
     };

@@ -303,7 +303,8 @@ fn selective_mass_scaling(c: &Check, keys: &Keys, raw: Option<f64>, kind: &Stage
 
 /// `modulus_window`: `"auto"` or `[e1, e2]` with 0 ≤ e1 < e2 ≤ `until_strain`.
 fn modulus_window(c: &Check, key: &str, s: &RawStage, until: f64) -> R<ModulusWindow> {
-    let allowed = "allowed: \"auto\", or [e1, e2] with 0 <= e1 < e2 <= until_strain (absolute strains)";
+    let allowed =
+        "allowed: \"auto\", or [e1, e2] with 0 <= e1 < e2 <= until_strain (absolute strains)";
     match &s.modulus_window {
         None => Ok(ModulusWindow::Auto),
         Some(toml::Value::String(w)) if w == "auto" => Ok(ModulusWindow::Auto),
