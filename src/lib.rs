@@ -15,6 +15,7 @@
 
 pub mod case;
 pub mod cli;
+pub mod compare;
 pub mod contact;
 pub mod error;
 pub mod fem;

@@ -2,6 +2,7 @@
 //! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
 mod check;
+mod compare;
 mod generate;
 mod logger;
 mod run;
@@ -65,6 +66,8 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Compare an output folder with a reference folder (exit 0 within tolerance, 1 outside, 2 bad arguments)
+    Compare(compare::CompareArgs),
 }
 
 /// Runs one parsed command line.
@@ -79,6 +82,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             output,
             quiet,
         } => crate::verify::run(quick, output.as_deref(), quiet),
+        Command::Compare(args) => compare::compare(&args),
     }
 }
 

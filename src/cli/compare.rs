@@ -1,0 +1,67 @@
+//! `fdem compare REFERENCE RESULT`: prints the table of the largest differences and fails (exit 1)
+//! outside tolerance; `--update` re-mints the reference ([`crate::compare`]).
+
+use crate::compare::{self, Frames, Options};
+use crate::error::{Failure, RunError};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// The reference output folder (with an optional compare.toml of tolerances)
+    pub reference: PathBuf,
+    /// The output folder to check
+    pub result: PathBuf,
+    /// Relative tolerance (default 1e-6; compare.toml's per-file and per-column values win)
+    #[arg(long, value_name = "R")]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance, the floor near zero (default 1e-9)
+    #[arg(long, value_name = "A")]
+    pub atol: Option<f64>,
+    /// Compare only these files (paths inside the folders, comma-separated or repeated)
+    #[arg(long, value_name = "FILES", value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Which VTU frames to compare
+    #[arg(long, value_enum, default_value_t = Frames::Last)]
+    pub frames: Frames,
+    /// After the table, copy the result over the reference (keeping its compare.toml)
+    #[arg(long)]
+    pub update: bool,
+}
+
+/// Runs `fdem compare`.
+pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
+    let opts = Options {
+        rtol: args.rtol,
+        atol: args.atol,
+        only: args.only.clone(),
+        frames: args.frames,
+    };
+    let report = if args.update && !args.reference.exists() {
+        compare::Report::default()
+    } else {
+        compare::compare(&args.reference, &args.result, &opts)?
+    };
+    print!("{report}");
+    if args.update {
+        let files = compare::update::update(&args.reference, &args.result, &opts)?;
+        println!(
+            "re-minted {} from {}: {} files",
+            args.reference.display(),
+            args.result.display(),
+            files.len()
+        );
+        return Ok(());
+    }
+    if report.passed() {
+        Ok(())
+    } else {
+        Err(RunError::Other(format!(
+            "{} differs from {}: {}",
+            args.result.display(),
+            args.reference.display(),
+            report.verdict()
+        ))
+        .into())
+    }
+}
