@@ -2,22 +2,6 @@
 
 use crate::util::*;
 
-/// Compares two CSV files value by value: |a − b| ≤ rel·max(|a|, |b|) + floor.
-fn assert_csv_close(got: &str, want: &str, rel: f64, floor: f64) {
-    let (g, w): (Vec<&str>, Vec<&str>) = (got.lines().collect(), want.lines().collect());
-    assert_eq!(g.len(), w.len(), "row count differs");
-    assert_eq!(g[0], w[0], "header differs");
-    for (i, (a, b)) in g.iter().zip(&w).enumerate().skip(1) {
-        for (x, y) in a.split(',').zip(b.split(',')) {
-            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
-            assert!(
-                (x - y).abs() <= rel * x.abs().max(y.abs()) + floor,
-                "row {i}: {x} vs {y}\n{a}\n{b}"
-            );
-        }
-    }
-}
-
 /// Copies a config into `d` (as `name`) with its output folder redirected to `out`.
 fn config_case(d: &Dir, config: &str, name: &str, output: &str) {
     let path = format!("{}/configs/{config}", env!("CARGO_MANIFEST_DIR"));
@@ -68,14 +52,33 @@ fn cut_resume_and_compare(d: &Dir, at: u64) {
     assert_same_files(d, "full", "cut", &["stress_strain.csv", "energy.csv"]);
 }
 
-/// Runs `case` in `d` on `threads` and compares its stress_strain.csv with the golden file.
+/// Runs `case` in `d` on `threads` and compares its stress_strain.csv with the golden file
+/// through `fdem compare` (the golden file copied byte for byte into a reference folder):
+/// |result − golden| ≤ 1e-9·max(|result|, |golden|) + 1e-3, the same header, the same rows.
 fn assert_matches_golden(d: &Dir, case: &str, threads: &str, golden: &str) {
     let o = d.fdem(&["run", case, "--quiet", "--threads", threads]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let got = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
     let path = format!("{}/tests/data/{golden}", env!("CARGO_MANIFEST_DIR"));
-    let want = std::fs::read_to_string(path).unwrap();
-    assert_csv_close(&got, &want, 1e-9, 1e-3);
+    std::fs::create_dir_all(d.path().join("golden")).unwrap();
+    std::fs::copy(path, d.path().join("golden/stress_strain.csv")).unwrap();
+    let o = d.fdem(&[
+        "compare",
+        "golden",
+        "out",
+        "--only",
+        "stress_strain.csv",
+        "--rtol",
+        "1e-9",
+        "--atol",
+        "1e-3",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        stderr(&o)
+    );
 }
 
 /// A solid block filling a frictionless box: constrained modulus λ + 2μ within 3 %, K0 = ν/(1−ν)

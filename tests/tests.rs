@@ -3,6 +3,7 @@
 mod util;
 
 mod bad_input;
+mod compare;
 mod compress;
 mod fracture;
 mod generate;

@@ -4,6 +4,7 @@
 use crate::compare::{self, Frames, Options};
 use crate::error::{Failure, RunError};
 use clap::Args;
+use std::io::Write;
 use std::path::PathBuf;
 
 #[derive(Args, Debug, Clone)]
@@ -13,10 +14,10 @@ pub struct CompareArgs {
     /// The output folder to check
     pub result: PathBuf,
     /// Relative tolerance (default 1e-6; compare.toml's per-file and per-column values win)
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub rtol: Option<f64>,
     /// Absolute tolerance, the floor near zero (default 1e-9)
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub atol: Option<f64>,
     /// Compare only these files (paths inside the folders, comma-separated or repeated)
     #[arg(long, value_name = "FILES", value_delimiter = ',')]
@@ -42,10 +43,13 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     } else {
         compare::compare(&args.reference, &args.result, &opts)?
     };
-    print!("{report}");
+    // a closed stdout (`fdem compare … | head`) must not turn into a panic
+    let mut out = std::io::stdout().lock();
+    let _ = write!(out, "{report}");
     if args.update {
         let files = compare::update::update(&args.reference, &args.result, &opts)?;
-        println!(
+        let _ = writeln!(
+            out,
             "re-minted {} from {}: {} files",
             args.reference.display(),
             args.result.display(),

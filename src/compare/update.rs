@@ -45,7 +45,7 @@ fn remove(dir: &Path) -> Result<(), CaseError> {
 }
 
 /// Replaces the files of `reference` that a comparison with `opts` covers by those it reads in
-/// `result`; a missing reference folder is created. Returns the files copied from the result.
+/// `result`; a missing reference folder is created (in a folder that exists). Returns the files copied from the result.
 pub fn update(reference: &Path, result: &Path, opts: &Options) -> Result<Vec<String>, CaseError> {
     let res_files = walk(result)?;
     let fresh = selected(&res_files, opts);
@@ -60,6 +60,13 @@ pub fn update(reference: &Path, result: &Path, opts: &Options) -> Result<Vec<Str
         Vec::new()
     };
     let stage = sibling(reference, "new")?;
+    if let Some(parent) = stage.parent().filter(|p| !p.is_dir()) {
+        return Err(CaseError::new(format!(
+            "cannot create the reference {}: no folder {}",
+            reference.display(),
+            parent.display()
+        )));
+    }
     remove(&stage)?;
     std::fs::create_dir_all(&stage).map_err(io(format!("cannot create {}", stage.display())))?;
     let built = (|| {
