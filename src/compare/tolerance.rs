@@ -168,7 +168,7 @@ impl Tolerances {
         let err = |key: String, span: Option<std::ops::Range<usize>>, msg: String| CaseError {
             file: Some(path.to_path_buf()),
             origin: span.map_or(Origin::Whole, |s| {
-                let before = &text[..s.start.min(text.len())];
+                let before = text.get(..s.start).unwrap_or(&text);
                 Origin::File {
                     line: before.matches('\n').count() + 1,
                     col: before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,

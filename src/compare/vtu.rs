@@ -125,3 +125,51 @@ pub fn compare(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::compare::tolerance::Tolerance;
+    use crate::geom::Vec2;
+    use crate::io::vtu::{encode, Field};
+
+    /// Writes a two-triangle grid with cell data `sigma1` (and `particle` when `particle`).
+    fn grid(dir: &Path, name: &str, sigma1: [f64; 2], particle: bool) -> std::path::PathBuf {
+        let pts: [Vec2; 4] = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let mut cells = vec![Field::F64("sigma1", 1, sigma1.to_vec())];
+        if particle {
+            cells.push(Field::I32("particle", vec![0, 1]));
+        }
+        let vel = vec![Field::F64("velocity", 3, vec![0.5; 12])];
+        let bytes = encode(&pts, &[[0, 1, 2], [0, 2, 3]], cells, vel).unwrap();
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p
+    }
+
+    #[test]
+    fn arrays_are_compared_by_name_and_index() {
+        let d = tempfile::tempdir().unwrap();
+        let a = grid(d.path(), "a.vtu", [1e6, 2e6], true);
+        let b = grid(d.path(), "b.vtu", [1e6, 2.1e6], false);
+        let mut r = Report::default();
+        let t = Tolerances::uniform(Tolerance::default());
+        compare("f.vtu", &a, &a, &t, &mut r).unwrap();
+        assert!(r.passed() && r.values() == 12 + 6 + 2 + 2 + 12, "{r}");
+        let mut r = Report::default();
+        compare("f.vtu", &a, &b, &t, &mut r).unwrap();
+        let w = &r.largest()[0];
+        assert_eq!(
+            (w.item.as_str(), w.row, w.result),
+            ("cell:sigma1", Some(1), 2.1e6)
+        );
+        assert_eq!(r.outside(), 1);
+        assert_eq!(
+            r.problems,
+            [Problem::Missing {
+                file: "f.vtu".into(),
+                item: "array cell:particle".into()
+            }]
+        );
+    }
+}
