@@ -38,14 +38,20 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         only: args.only.clone(),
         frames: args.frames,
     };
-    let report = if args.update && !args.reference.exists() {
+    // a missing reference is minted by --update: nothing to compare with first
+    let minting = args.update && !args.reference.exists();
+    let report = if minting {
         compare::Report::default()
     } else {
         compare::compare(&args.reference, &args.result, &opts)?
     };
     // a closed stdout (`fdem compare … | head`) must not turn into a panic
     let mut out = std::io::stdout().lock();
-    let _ = write!(out, "{report}");
+    if minting {
+        let _ = writeln!(out, "no reference at {}", args.reference.display());
+    } else {
+        let _ = write!(out, "{report}");
+    }
     if args.update {
         let files = compare::update::update(&args.reference, &args.result, &opts)?;
         let _ = writeln!(
