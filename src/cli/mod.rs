@@ -2,6 +2,7 @@
 //! `docs/case-format.md`). One file per command; each only loads, dispatches and prints.
 
 mod check;
+mod compare;
 mod ensemble;
 mod generate;
 mod logger;
@@ -76,6 +77,8 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Compare an output folder with a reference folder (exit 0 within tolerance, 1 outside, 2 bad arguments)
+    Compare(compare::CompareArgs),
 }
 
 /// Runs one parsed command line.
@@ -91,6 +94,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             output,
             quiet,
         } => crate::verify::run(quick, output.as_deref(), quiet),
+        Command::Compare(args) => compare::compare(&args),
     }
 }
 
