@@ -176,6 +176,9 @@ pub enum StageKind {
     },
     Relax {
         until_kinetic_ratio: f64,
+        /// Also require the unbalanced-force ratio below this (`docs/theory.md` §8); `None`: the
+        /// kinetic-energy criterion alone.
+        until_force_ratio: Option<f64>,
     },
     Compress {
         platen_velocity: f64,

@@ -111,7 +111,19 @@ pub struct StageSummary {
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub settle: Option<SettleSummary>,
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub relax: Option<RelaxSummary>,
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub compress: Option<CompressSummary>,
+}
+
+/// A relax stage's end state: how close to equilibrium (`docs/theory.md` §8).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RelaxSummary {
+    /// Mean unbalanced nodal force / mean contact force (None with nothing touching).
+    pub force_ratio: Option<f64>,
+    /// |Σ walls' forces on the sample + its weight| / max(Σ |walls' forces|, |weight|) (None
+    /// with neither).
+    pub wall_imbalance: Option<f64>,
 }
 
 /// A settle stage's packing.
@@ -167,6 +179,8 @@ pub struct CompressStart {
     pub imbalance: f64,
     /// Kinetic / (strain + contact) energy.
     pub kinetic_ratio: f64,
+    /// The unbalanced-force ratio at the start.
+    pub force_ratio: Option<f64>,
     /// How the stage before it ended (`ended_by`), if there was one.
     pub previous_ended_by: Option<String>,
 }

@@ -78,6 +78,8 @@ pub struct Row {
 pub struct Start {
     /// Kinetic energy / (strain + contact energy).
     pub kinetic_ratio: f64,
+    /// The unbalanced-force ratio ([`super::checks::force_ratio`]).
+    pub force_ratio: Option<f64>,
 }
 
 /// The compress stage's own state.
@@ -124,6 +126,13 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
         weight: weight(s, stage),
         start: Start {
             kinetic_ratio: if stored > 0.0 { kinetic / stored } else { 0.0 },
+            force_ratio: super::checks::force_ratio(
+                s,
+                [
+                    stage.gravity[0] / stage.mass_scaling,
+                    stage.gravity[1] / stage.mass_scaling,
+                ],
+            ),
         },
         rows: Vec::new(),
     };
@@ -133,7 +142,7 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
 
 /// The weight of the free bodies under the stage's gravity: Σ m g over their nodes, with the
 /// true masses (gravity is applied as g/κ to masses κ× the true ones).
-fn weight(s: &Solver, stage: &Stage) -> [f64; 2] {
+pub(super) fn weight(s: &Solver, stage: &Stage) -> [f64; 2] {
     let w = s.weight_mass.as_deref().unwrap_or(&s.model.mass);
     let m: f64 = s.free_nodes.iter().map(|&n| w[n as usize]).sum::<f64>() / stage.mass_scaling;
     [m * stage.gravity[0], m * stage.gravity[1]]

@@ -60,6 +60,7 @@ pub fn summarize(
         lateral_stress: first.map_or(0.0, |r| r.lateral),
         imbalance: first.map_or(0.0, |r| r.imbalance),
         kinetic_ratio: c.start.kinetic_ratio,
+        force_ratio: c.start.force_ratio,
         previous_ended_by,
     };
     let mut out = CompressSummary {

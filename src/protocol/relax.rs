@@ -5,10 +5,12 @@
 //! the largest of a [`RELAX_WINDOW`]-step window) falls below `until_kinetic_ratio` × the
 //! stage's peak.
 
+use super::checks;
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
 use crate::case::{Stage, StageKind};
 use crate::error::Failure;
-use crate::io::summary::StageSummary;
+use crate::io::summary::{RelaxSummary, StageSummary};
+use crate::scene::BodyKind;
 use crate::solver::{Solver, StepSettings};
 use serde::{Deserialize, Serialize};
 
@@ -67,9 +69,15 @@ impl Protocol for Relax {
         true
     }
 
-    fn after_step(&mut self, _: &mut Solver, cx: &mut StepCx, _: &StepSettings) -> Option<EndedBy> {
+    fn after_step(
+        &mut self,
+        s: &mut Solver,
+        cx: &mut StepCx,
+        set: &StepSettings,
+    ) -> Option<EndedBy> {
         let StageKind::Relax {
             until_kinetic_ratio,
+            until_force_ratio,
         } = cx.stage.kind
         else {
             unreachable!("a relax state belongs to a relax stage")
@@ -85,13 +93,46 @@ impl Protocol for Relax {
         } else {
             None
         };
-        let done = probe.is_some_and(|e| {
+        let kinetic_done = probe.is_some_and(|e| {
             c.steps >= MIN_STEPS && c.peak_ke > 0.0 && e < until_kinetic_ratio * c.peak_ke
         });
-        done.then_some("criterion")
+        let forces_done = || {
+            until_force_ratio
+                .is_none_or(|tol| checks::force_ratio(s, set.gravity).is_some_and(|r| r < tol))
+        };
+        (kinetic_done && forces_done()).then_some("criterion")
     }
 
-    fn summarize(&self, _: &Solver, _: &mut StepCx, _: &mut StageSummary) -> Result<(), Failure> {
+    fn summarize(
+        &self,
+        s: &Solver,
+        cx: &mut StepCx,
+        out: &mut StageSummary,
+    ) -> Result<(), Failure> {
+        out.relax = Some(equilibrium(s, cx.stage));
         Ok(())
+    }
+}
+
+/// How close to equilibrium the sample is at the end of a relax stage: the unbalanced-force
+/// ratio, and the walls' forces against the weight (`docs/theory.md` §8).
+pub fn equilibrium(s: &Solver, stage: &Stage) -> RelaxSummary {
+    let k = stage.mass_scaling;
+    let gravity = [stage.gravity[0] / k, stage.gravity[1] / k];
+    let weight = super::compress::weight(s, stage);
+    let f = s.body_forces();
+    let (mut net, mut scale) = (weight, weight[0].hypot(weight[1]));
+    let mut walls = 0.0;
+    for (i, b) in s.model.bodies.iter().enumerate() {
+        if matches!(b.kind, BodyKind::Wall) {
+            net[0] -= f[i][0];
+            net[1] -= f[i][1];
+            walls += f[i][0].hypot(f[i][1]);
+        }
+    }
+    scale = scale.max(walls);
+    RelaxSummary {
+        force_ratio: checks::force_ratio(s, gravity),
+        wall_imbalance: (scale > 0.0).then(|| net[0].hypot(net[1]) / scale),
     }
 }

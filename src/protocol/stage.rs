@@ -516,6 +516,7 @@ fn base_summary(
         kinetic_damping_resets: stage.kinetic_damping.then_some(c.resets),
         joints_broken: s.model.fracture.as_ref().map(|fr| fr.broken_count()),
         settle: None,
+        relax: None,
         compress: None,
     }
 }

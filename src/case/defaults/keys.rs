@@ -61,6 +61,7 @@ pub const KEYS: &[Key] = &[
     ext("stage.inflation_steps", "steps", Num(INFLATION_STEPS as f64), "settle: fastest growth from shrunken to inflated size; 0 = at once"),
     key("stage.until_max_overlap", "–", Num(UNTIL_MAX_OVERLAP), "settle: stop when the deepest overlap / diameter is below, in (0, 1)"),
     key("stage.until_kinetic_ratio", "–", Num(UNTIL_KINETIC_RATIO), "relax: stop when the kinetic energy / its peak is below, in (0, 1)"),
+    ext("stage.until_force_ratio", "–", Text("none"), "relax: also require the unbalanced-force ratio (mean nodal unbalanced force / mean contact force) below this, in (0, 1); none = the kinetic criterion alone"),
     key("stage.platen_velocity", "m/s", Num(PLATEN_VELOCITY), "compress: top platen speed, downward"),
     key("stage.until_strain", "–", Num(UNTIL_STRAIN), "compress: platen displacement / sample height at the stage start, in (0, 1)"),
     ext("stage.modulus_window", "–", Text("\"auto\""), "compress: strain window of the modulus fit, `\"auto\"` (stress ≥ 30 % of its peak) or `[e1, e2]` with 0 ≤ e1 < e2 ≤ until_strain"),

@@ -131,6 +131,7 @@ fn every_raw_key_is_in_the_table() {
                 "safety",
                 "friction",
                 "until_kinetic_ratio",
+                "until_force_ratio",
                 "platen_velocity",
                 "until_strain",
                 "modulus_window",

@@ -136,6 +136,7 @@ fn stage_kind(
     match kind_word {
         "settle" => {
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
             only(has_compress_key, compress_key, "compress stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
             Ok(StageKind::Settle {
@@ -165,12 +166,25 @@ fn stage_kind(
                     false,
                     "until_kinetic_ratio",
                 )?,
+                until_force_ratio: match s.until_force_ratio {
+                    Some(r) => Some(c.range(
+                        &k("until_force_ratio"),
+                        r,
+                        0.0,
+                        1.0,
+                        false,
+                        false,
+                        "until_force_ratio",
+                    )?),
+                    None => None,
+                },
             })
         }
         "compress" => {
             only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
             let missing: Vec<&str> = WALLS
                 .iter()
@@ -204,6 +218,7 @@ fn stage_kind(
             only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
+            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
             only(has_compress_key, compress_key, "compress stages")?;
             let duration = match s.duration {
                 Some(d) => Some(c.positive(&k("duration"), d, "duration (s)")?),
