@@ -39,35 +39,3 @@ pub(crate) fn paper_like() -> ([grading::SizeClass; 3], polygon_gen::ShapeParams
         },
     )
 }
-
-#[cfg(test)]
-mod tests {
-    use super::placement::{check_disjoint, place};
-    use super::polygon_gen::draw_particles;
-    use crate::rng::SeedTree;
-    use std::time::Instant;
-
-    /// Timing of draw_particles + place for the paper-like grading; run with
-    /// `cargo test --release --lib sample::tests::timing -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn timing() {
-        let (classes, shape) = crate::sample::paper_like();
-        for &(w, h) in &[(0.30, 0.60), (1.6, 3.2)] {
-            let tree = SeedTree::new(2015);
-            let t0 = Instant::now();
-            let ps = draw_particles(&classes, 0.85 * w * h, &shape, &tree);
-            let t1 = Instant::now();
-            let radii: Vec<f64> = ps.iter().map(|p| 0.2 * p.a).collect();
-            let centres = place(&radii, w, h, 100_000, &tree).unwrap();
-            let t2 = Instant::now();
-            check_disjoint(&centres, &radii, w, h).unwrap();
-            println!(
-                "{w} m x {h} m: {} particles; draw {:.2} ms, place {:.2} ms",
-                ps.len(),
-                (t1 - t0).as_secs_f64() * 1e3,
-                (t2 - t1).as_secs_f64() * 1e3
-            );
-        }
-    }
-}

@@ -439,36 +439,3 @@ fn fracture_critical_dt() {
         2.0 / omega
     );
 }
-
-#[test]
-#[ignore]
-fn fracture_bench_joint_forces() {
-    use std::hint::black_box;
-    use std::time::Instant;
-    let law = law();
-    let dp = delta_p(&law);
-    // (name, opening, damage already at the current level → no growth in the loop)
-    for (name, o, held) in [
-        ("pre-peak", 0.5 * dp, false),
-        ("post-peak, damage growing", 3.0 * dp, false),
-        ("post-peak, damage held", 3.0 * dp, true),
-        ("compression", -dp, false),
-    ] {
-        let x = [[0.0, 0.0], [H, 0.0], [H + 0.1 * dp, o], [0.0, 0.9 * o]];
-        let mut st0 = JointState::default();
-        if held {
-            joint_forces(&x, &law, &mut st0, &mut [[0.0; 2]; 4]);
-        }
-        let n = 5_000_000u32;
-        let t0 = Instant::now();
-        let mut acc = 0.0;
-        for _ in 0..n {
-            let mut st = st0;
-            let mut f = [[0.0; 2]; 4];
-            let out = joint_forces(black_box(&x), black_box(&law), &mut st, &mut f);
-            acc += f[2][1] + out.dissipated;
-        }
-        let ns = t0.elapsed().as_nanos() as f64 / n as f64;
-        println!("joint_forces {name}: {ns:.1} ns/call ({acc:.3e})");
-    }
-}
