@@ -142,6 +142,7 @@ fn main() {
     };
     s.friction = true;
     s.surface_potential = false;
+    pair_census(&s, dt);
     let set = StepSettings {
         dt,
         gravity,
@@ -259,8 +260,12 @@ fn main() {
     };
     let first = bits(&runs[0].state);
     let same = runs.iter().all(|r| bits(&r.state) == first);
+    // FNV-1a of the bits, to compare builds back to back
+    let hash = first.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b).wrapping_mul(0x0000_0100_0000_01b3)
+    });
     println!(
-        "final states (x, v, f, energy ledger) of all thread counts {}",
+        "final states (x, v, f, energy ledger) of all thread counts {} (hash {hash:016x})",
         if same { "bit-identical" } else { "DIFFER" }
     );
     if !same {
@@ -319,4 +324,42 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         s.pairs.len()
     );
     (scale, dt)
+}
+
+/// Prints what the candidate pairs of the state are: boxes apart (the first quick reject), boxes
+/// overlapping without force (separating axis, or an overlap without force), touching.
+fn pair_census(s: &Solver, dt: f64) {
+    let m = &s.model;
+    let (mut apart, mut touching) = (0usize, 0usize);
+    for p in &s.pairs {
+        let (a, b) = (p.a as usize, p.b as usize);
+        let (xa, xb) = (m.tri_x(a), m.tri_x(b));
+        let lo = |x: &[[f64; 2]; 3], k: usize| x[0][k].min(x[1][k]).min(x[2][k]);
+        let hi = |x: &[[f64; 2]; 3], k: usize| x[0][k].max(x[1][k]).max(x[2][k]);
+        if (0..2).any(|k| hi(&xa, k) < lo(&xb, k) || hi(&xb, k) < lo(&xa, k)) {
+            apart += 1;
+            continue;
+        }
+        let (mut fa, mut fb, mut slip) = ([[0.0; 2]; 3], [[0.0; 2]; 3], p.slip);
+        let o = fdem::contact::pair_forces(
+            &xa,
+            &m.tri_v(a),
+            &xb,
+            &m.tri_v(b),
+            &s.law,
+            dt,
+            &mut slip,
+            &mut fa,
+            &mut fb,
+        );
+        touching += o.touching as usize;
+    }
+    let n = s.pairs.len().max(1) as f64;
+    let pct = |k: usize| 100.0 * k as f64 / n;
+    println!(
+        "candidate pairs: {:.1} % boxes apart, {:.1} % boxes overlapping without force, {:.1} % touching ({touching})",
+        pct(apart),
+        pct(s.pairs.len() - apart - touching),
+        pct(touching)
+    );
 }
