@@ -225,17 +225,31 @@ pub(crate) struct PairGeom {
     pub hb: [EdgeHit; 3],
 }
 
+/// The bounding boxes of the two triangles are apart.
+///
+/// Plain comparisons instead of `f64::min`/`max` (whose NaN rule costs a few instructions each,
+/// and this runs for every candidate pair): the same answer for all coordinates but NaN, and a
+/// triangle with a NaN coordinate has a NaN area, which [`prefilter`] rejects anyway.
 #[inline]
 pub(crate) fn bbox_apart(xa: &[Vec2; 3], xb: &[Vec2; 3]) -> bool {
-    let lo = |x: &[Vec2; 3], c: usize| x[0][c].min(x[1][c]).min(x[2][c]);
-    let hi = |x: &[Vec2; 3], c: usize| x[0][c].max(x[1][c]).max(x[2][c]);
+    let min = |a: f64, b: f64| if b < a { b } else { a };
+    let max = |a: f64, b: f64| if b > a { b } else { a };
+    let lo = |x: &[Vec2; 3], c: usize| min(min(x[0][c], x[1][c]), x[2][c]);
+    let hi = |x: &[Vec2; 3], c: usize| max(max(x[0][c], x[1][c]), x[2][c]);
     hi(xa, 0) < lo(xb, 0) || hi(xb, 0) < lo(xa, 0) || hi(xa, 1) < lo(xb, 1) || hi(xb, 1) < lo(xa, 1)
+}
+
+/// `a.max(b).max(c) <= 0.0` (NaNs ignored by `max`; all three NaN: false) without `f64::max`:
+/// no value above 0 and at least one at or below it.
+#[inline(always)]
+fn max3_le_zero(a: f64, b: f64, c: f64) -> bool {
+    !(a > 0.0 || b > 0.0 || c > 0.0) && (a <= 0.0 || b <= 0.0 || c <= 0.0)
 }
 
 /// All three nodes on or outside one edge line of the target (separating axis).
 #[inline]
 pub(crate) fn outside_an_edge(l: &[[f64; 3]; 3]) -> bool {
-    (0..3).any(|k| l[0][k].max(l[1][k]).max(l[2][k]) <= 0.0)
+    (0..3).any(|k| max3_le_zero(l[0][k], l[1][k], l[2][k]))
 }
 
 impl PairGeom {
@@ -472,6 +486,11 @@ pub fn pair_energy(xa: &[Vec2; 3], xb: &[Vec2; 3], pn: f64) -> f64 {
 /// Signed distances $\lambda_k h_k$ of the barycentrics `l` w.r.t. `t` (edge lengths `len`).
 #[inline]
 pub(crate) fn depth_of(l: &[[f64; 3]; 3], t: &Tri, len: &[f64; 3]) -> f64 {
+    // a vertex with a negative barycentric has a negative distance, which never beats 0: without
+    // a vertex inside (the pure edge crossings) the heights are not needed
+    if l.iter().all(|lj| lj[0] < 0.0 || lj[1] < 0.0 || lj[2] < 0.0) {
+        return 0.0;
+    }
     let h = [t.a2 / len[0], t.a2 / len[1], t.a2 / len[2]];
     let mut best = 0.0f64;
     for lj in l {

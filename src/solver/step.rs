@@ -177,7 +177,7 @@ impl Solver {
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
                     for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                        *o = pair_kernel(m, &law, surface, dt, p);
+                        pair_kernel(m, &law, surface, dt, p, o);
                     }
                     pc.collect(m, ps, outs, node_chunks);
                     t0.elapsed()
@@ -319,13 +319,14 @@ impl Solver {
         let mass = &m.mass;
         // gravity acts on the true masses (× κ) when selective scaling has changed `mass`
         let weight: &[f64] = self.weight_mass.as_deref().unwrap_or(mass);
-        let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
+        let (ptr, items) = (&self.gather_ptr, &self.gather);
+        let ef = self.elem_f.as_flattened();
         let pcs = &self.pair_chunks;
         let joints = m
             .fracture
             .as_ref()
             .map(|fr| (&fr.gather_ptr[..], &fr.gather[..]));
-        let jf = &self.joint_f;
+        let jf = self.joint_f.as_flattened();
         let track = s.track_energy && pending.is_some();
         let elem_p = &self.elem_p;
         // the viscous dissipation is one serial sum in element order: run it beside the nodes
@@ -344,14 +345,15 @@ impl Solver {
                             let n = base + k;
                             let mut sum = [0.0, 0.0];
                             for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
-                                let g = ef[(it / 3) as usize][(it % 3) as usize];
+                                // item 3e + k: node k of active element e
+                                let g = ef[it as usize];
                                 sum[0] += g[0];
                                 sum[1] += g[1];
                             }
                             if let Some((jptr, jitems)) = joints {
                                 let mut js = [0.0, 0.0];
                                 for &it in &jitems[jptr[n] as usize..jptr[n + 1] as usize] {
-                                    let g = jf[(it / 4) as usize][(it % 4) as usize];
+                                    let g = jf[it as usize]; // 4j + k
                                     js[0] += g[0];
                                     js[1] += g[1];
                                 }
@@ -440,7 +442,8 @@ fn element_chunk(
     first
 }
 
-/// The contact kernel of one pair (updates its friction history).
+/// The contact kernel of one pair (updates its friction history), written into its slot `r` in
+/// place (a returned `PairResult` cost a `memcpy` call per candidate pair).
 #[inline]
 fn pair_kernel(
     m: &crate::model::Model,
@@ -448,9 +451,11 @@ fn pair_kernel(
     surface: bool,
     dt: f64,
     p: &mut Pair,
-) -> PairResult {
+    r: &mut PairResult,
+) {
     let (a, b) = (p.a as usize, p.b as usize);
-    let mut r = PairResult::default();
+    r.fa = [[0.0; 2]; 3];
+    r.fb = [[0.0; 2]; 3];
     r.out = if surface {
         potential::pair_forces_masked(
             &m.tri_x(a),
@@ -478,7 +483,6 @@ fn pair_kernel(
             &mut r.fb,
         )
     };
-    r
 }
 
 impl PairChunk {
