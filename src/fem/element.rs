@@ -194,6 +194,102 @@ pub fn internal_forces_power(
     Ok((nodal_forces(x, &sigma), power))
 }
 
+/// Two elements' [`internal_forces_power`] at once, lane by lane in `f64x2` (SSE2): the very
+/// operations of the scalar kernel in the same order (IEEE add, sub, mul, div and sign flips are
+/// exact per lane), so each lane's forces and power are bit for bit the scalar ones; twice the
+/// work per instruction, and the three divisions of two elements share the divider.
+///
+/// Returns per lane the forces, the viscous power and $J$; a lane whose $J$ fails the check of
+/// [`internal_forces`] (not positive or not finite) is to be treated as inverted by the caller
+/// (its forces are then meaningless).
+#[inline]
+pub fn internal_forces_x2(
+    x: [&[Vec2; 3]; 2],
+    v: [&[Vec2; 3]; 2],
+    inv_x0: [&[f64; 4]; 2],
+    lame: [Lame; 2],
+    eta: [f64; 2],
+) -> ([[Vec2; 3]; 2], [f64; 2], [f64; 2]) {
+    use wide::f64x2;
+    let w = |a: f64, b: f64| f64x2::new([a, b]);
+    let node = |p: [&[Vec2; 3]; 2], n: usize, c: usize| w(p[0][n][c], p[1][n][c]);
+    let (x0, y0) = (node(x, 0, 0), node(x, 0, 1));
+    let (x1, y1) = (node(x, 1, 0), node(x, 1, 1));
+    let (x2, y2) = (node(x, 2, 0), node(x, 2, 1));
+    let xh = [x1 - x0, x2 - x0, y1 - y0, y2 - y0];
+    let inv = |k: usize| w(inv_x0[0][k], inv_x0[1][k]);
+    let b = [inv(0), inv(1), inv(2), inv(3)];
+    // F = x̂ X̂⁻¹, J = det F
+    let f = [
+        xh[0] * b[0] + xh[1] * b[2],
+        xh[0] * b[1] + xh[1] * b[3],
+        xh[2] * b[0] + xh[3] * b[2],
+        xh[2] * b[1] + xh[3] * b[3],
+    ];
+    let j = f[0] * f[3] - f[1] * f[2];
+    // D = sym(v̂ x̂⁻¹)
+    let vh = [
+        node(v, 1, 0) - node(v, 0, 0),
+        node(v, 2, 0) - node(v, 0, 0),
+        node(v, 1, 1) - node(v, 0, 1),
+        node(v, 2, 1) - node(v, 0, 1),
+    ];
+    let det_xh = xh[0] * xh[3] - xh[1] * xh[2];
+    let r = f64x2::splat(1.0) / det_xh;
+    let xinv = [xh[3] * r, -xh[1] * r, -xh[2] * r, xh[0] * r];
+    let l = [
+        vh[0] * xinv[0] + vh[1] * xinv[2],
+        vh[0] * xinv[1] + vh[1] * xinv[3],
+        vh[2] * xinv[0] + vh[3] * xinv[2],
+        vh[2] * xinv[1] + vh[3] * xinv[3],
+    ];
+    let half = f64x2::splat(0.5);
+    let one = f64x2::splat(1.0);
+    let d = [l[0], l[3], half * (l[1] + l[2])];
+    // Cauchy stress
+    let bxx = f[0] * f[0] + f[1] * f[1];
+    let byy = f[2] * f[2] + f[3] * f[3];
+    let bxy = f[0] * f[2] + f[1] * f[3];
+    let mu = w(lame[0].mu, lame[1].mu);
+    let lambda = w(lame[0].lambda, lame[1].lambda);
+    let eta = w(eta[0], eta[1]);
+    let mj = mu / j;
+    let vol = half * lambda * (j - one / j);
+    let sxx = mj * (bxx - one) + vol + eta * d[0];
+    let syy = mj * (byy - one) + vol + eta * d[1];
+    let sxy = mj * bxy + eta * d[2];
+    let area = half * det_xh;
+    let power = area * eta * (d[0] * d[0] + d[1] * d[1] + f64x2::splat(2.0) * d[2] * d[2]);
+    // nodal forces ½σn
+    let n0 = [y2 - y1, x1 - x2];
+    let n1 = [y0 - y2, x2 - x0];
+    let f0 = [
+        half * (sxx * n0[0] + sxy * n0[1]),
+        half * (sxy * n0[0] + syy * n0[1]),
+    ];
+    let f1 = [
+        half * (sxx * n1[0] + sxy * n1[1]),
+        half * (sxy * n1[0] + syy * n1[1]),
+    ];
+    let f2 = [-(f0[0] + f1[0]), -(f0[1] + f1[1])];
+    let lanes = |q: [f64x2; 2]| {
+        let (a, b) = (q[0].to_array(), q[1].to_array());
+        [[a[0], b[0]], [a[1], b[1]]]
+    };
+    let (g0, g1, g2) = (lanes(f0), lanes(f1), lanes(f2));
+    (
+        [[g0[0], g1[0], g2[0]], [g0[1], g1[1], g2[1]]],
+        power.to_array(),
+        j.to_array(),
+    )
+}
+
+/// Whether $J$ passes the check of [`internal_forces`] (positive and finite).
+#[inline]
+pub fn jacobian_ok(j: f64) -> bool {
+    valid_jacobian(j)
+}
+
 /// Strain energy of the element (J per m thickness): $A_0\psi$ with
 /// $\psi = \frac\mu2(\operatorname{tr}B - 2 - 2\ln J) + \frac\lambda4(J^2 - 1 - 2\ln J)$,
 /// the hyperelastic potential whose Cauchy stress is the elastic part of [`stress`].

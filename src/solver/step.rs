@@ -405,6 +405,9 @@ impl Solver {
 /// Internal forces (and viscous power when `track`) of one chunk of active triangles, with the
 /// materials' viscosity × `eta_f` (see [`crate::solver::Solver::viscosity_factor`]); the first
 /// inverted element, if any (its forces are zero).
+///
+/// Two elements at a time ([`element::internal_forces_x2`], bit for bit the scalar kernel per
+/// lane), an odd last one by the scalar kernel.
 #[inline]
 fn element_chunk(
     m: &crate::model::Model,
@@ -415,7 +418,46 @@ fn element_chunk(
     eta_f: f64,
 ) -> Option<(u32, f64)> {
     let mut first = None;
-    for ((&t, f), p) in ts.iter().zip(fs.iter_mut()).zip(ps.iter_mut()) {
+    let mut note = |t: usize, j: f64| {
+        if first.is_none() {
+            first = Some((t as u32, j));
+        }
+    };
+    let mut t2 = ts.chunks_exact(2);
+    let mut f2 = fs.chunks_exact_mut(2);
+    let mut p2 = ps.chunks_exact_mut(2);
+    for ((t, f), p) in (&mut t2).zip(&mut f2).zip(&mut p2) {
+        let (a, b) = (t[0] as usize, t[1] as usize);
+        let (ma, mb) = (
+            &m.materials[m.tri_mat[a] as usize],
+            &m.materials[m.tri_mat[b] as usize],
+        );
+        let (xa, xb) = (m.tri_x(a), m.tri_x(b));
+        let (va, vb) = (m.tri_v(a), m.tri_v(b));
+        let (g, pw, j) = element::internal_forces_x2(
+            [&xa, &xb],
+            [&va, &vb],
+            [&m.inv_x0[a], &m.inv_x0[b]],
+            [ma.lame, mb.lame],
+            [ma.eta * eta_f, mb.eta * eta_f],
+        );
+        for k in 0..2 {
+            if element::jacobian_ok(j[k]) {
+                f[k] = g[k];
+                p[k] = if track { pw[k] } else { 0.0 };
+            } else {
+                f[k] = [[0.0; 2]; 3];
+                p[k] = 0.0;
+                note(t[k] as usize, j[k]);
+            }
+        }
+    }
+    let rest = t2
+        .remainder()
+        .iter()
+        .zip(f2.into_remainder())
+        .zip(p2.into_remainder());
+    for ((&t, f), p) in rest {
         let t = t as usize;
         let mat = &m.materials[m.tri_mat[t] as usize];
         let (x, v) = (m.tri_x(t), m.tri_v(t));
@@ -433,9 +475,7 @@ fn element_chunk(
             Err(e) => {
                 *f = [[0.0; 2]; 3];
                 *p = 0.0;
-                if first.is_none() {
-                    first = Some((t as u32, e.jacobian));
-                }
+                note(t, e.jacobian);
             }
         }
     }
