@@ -9,7 +9,8 @@
 //!   and friction) over every candidate pair of the packing, and over the touching ones only;
 //!   the throughput is pairs, so criterion prints pairs per second (1e9 / ns per pair).
 //! * `pair/bbox_rejected`, `pair/sat_rejected`: the two quick-reject paths alone.
-//! * `cst`: the finite-strain CST kernel over every active triangle (throughput: triangles).
+//! * `cst/internal_forces`, `cst/internal_forces_x2`: the finite-strain CST kernel over every
+//!   active triangle, one at a time and two per call as the solver runs it (throughput: triangles).
 //! * `joint`: the cohesive joint kernel in four regimes (throughput: joints).
 //! * `step/1_thread`, `step/2_threads`: one whole solver step of the packing, as in the compress
 //!   stage (friction on, Munjiza's potential), throughput triangles.
@@ -212,6 +213,24 @@ fn bench_cst(c: &mut Criterion) {
                 {
                     acc += f[0][0] + f[2][1];
                 }
+            }
+            acc
+        })
+    });
+    // the solver's path: two elements per call in f64x2
+    g.bench_function("internal_forces_x2", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for q in tris.chunks_exact(2) {
+                let (a, c) = (&q[0], &q[1]);
+                let (f, p, _) = fdem::fem::element::internal_forces_x2(
+                    [black_box(&a.0), black_box(&c.0)],
+                    [&a.1, &c.1],
+                    [&a.2, &c.2],
+                    [a.3, c.3],
+                    [a.4, c.4],
+                );
+                acc += f[0][0][0] + f[1][2][1] + p[0];
             }
             acc
         })
