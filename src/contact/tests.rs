@@ -632,3 +632,48 @@ fn friction_sticks_then_slides_and_resets() {
     let o = pair_forces(&up, &va, &b, &vb, &law, dt, &mut slip, &mut fa, &mut fb);
     assert!(!o.touching && slip == [0.0; 6] && o.tangential_energy == 0.0);
 }
+
+/// The quick rejects by plain comparisons give the answers of the `f64::min`/`max` forms they
+/// replaced, on random boxes with ties, signed zeros and infinities; and the separating-axis
+/// test the NaN-ignoring answer of `max`, NaNs included.
+#[test]
+fn comparison_rejects_match_the_min_max_forms() {
+    use super::potential::{bbox_apart, outside_an_edge};
+    let mut rng = Mix(5);
+    let pick = [0.0, -0.0, 1.0, -1.0, 0.5, f64::INFINITY, f64::NEG_INFINITY];
+    let mut val = |rng: &mut Mix| {
+        let u = rng.range(0.0, 1.0);
+        if u < 0.5 {
+            pick[(rng.range(0.0, 7.0) as usize).min(6)]
+        } else {
+            rng.range(-1.0, 1.0)
+        }
+    };
+    let (mut apart, mut outside) = (0, 0);
+    for _ in 0..20_000 {
+        let xa: [Vec2; 3] = [0; 3].map(|_| [val(&mut rng), val(&mut rng)]);
+        let xb: [Vec2; 3] = [0; 3].map(|_| [val(&mut rng), val(&mut rng)]);
+        let lo = |x: &[Vec2; 3], c: usize| x[0][c].min(x[1][c]).min(x[2][c]);
+        let hi = |x: &[Vec2; 3], c: usize| x[0][c].max(x[1][c]).max(x[2][c]);
+        let old = hi(&xa, 0) < lo(&xb, 0)
+            || hi(&xb, 0) < lo(&xa, 0)
+            || hi(&xa, 1) < lo(&xb, 1)
+            || hi(&xb, 1) < lo(&xa, 1);
+        assert_eq!(bbox_apart(&xa, &xb), old, "{xa:?} {xb:?}");
+        apart += old as u32;
+        let mut l = [[0.0; 3]; 3];
+        for lj in l.iter_mut() {
+            for v in lj.iter_mut() {
+                *v = if rng.range(0.0, 1.0) < 0.1 {
+                    f64::NAN
+                } else {
+                    val(&mut rng)
+                };
+            }
+        }
+        let old = (0..3).any(|k| l[0][k].max(l[1][k]).max(l[2][k]) <= 0.0);
+        assert_eq!(outside_an_edge(&l), old, "{l:?}");
+        outside += old as u32;
+    }
+    assert!(apart > 1000 && apart < 19_000 && outside > 1000 && outside < 19_000);
+}

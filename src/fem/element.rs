@@ -619,4 +619,63 @@ mod tests {
         assert!(reference(&flipped).is_none());
         assert!(reference(&flat).is_none());
     }
+
+    /// The two-lane kernel is the scalar kernel bit for bit in each lane, for random distorted
+    /// elements with random velocities and materials, and flags the same elements as inverted
+    /// (flipped, flat, NaN) with the same J.
+    #[test]
+    fn two_lane_kernel_is_the_scalar_kernel_bit_for_bit() {
+        let mut r = Mix(11);
+        let mut rnd = |lo: f64, hi: f64| lo + (hi - lo) * r.next();
+        let mut cases = Vec::new();
+        for i in 0..400 {
+            let x0 = [
+                [rnd(-0.1, 0.1), rnd(-0.1, 0.1)],
+                [rnd(0.9, 1.1), rnd(-0.1, 0.3)],
+                [rnd(-0.2, 0.4), rnd(0.8, 1.2)],
+            ];
+            let (inv, _) = reference(&x0).unwrap();
+            let s = rnd(1e-3, 0.05);
+            let mut x = x0.map(|p| [s * p[0] + rnd(-0.1, 0.1) * s, s * p[1] + rnd(-0.1, 0.1) * s]);
+            match i % 50 {
+                7 => x[2] = [x[1][0], -x[2][1]], // flipped
+                13 => x[2] = [2.0 * x[1][0] - x[0][0], 2.0 * x[1][1] - x[0][1]], // flat
+                29 => x[0][1] = f64::NAN,
+                _ => {}
+            }
+            let v = [0; 3].map(|_| [rnd(-1.0, 1.0), rnd(-1.0, 1.0)]);
+            let l = Lame::plane_strain(rnd(1e9, 50e9), rnd(0.0, 0.45));
+            cases.push((x, v, inv, l, rnd(0.0, 1e4)));
+        }
+        let mut inverted = 0;
+        for q in cases.chunks_exact(2) {
+            let (a, b) = (&q[0], &q[1]);
+            let (f, p, j) = internal_forces_x2(
+                [&a.0, &b.0],
+                [&a.1, &b.1],
+                [&a.2, &b.2],
+                [a.3, b.3],
+                [a.4, b.4],
+            );
+            for (k, c) in [a, b].into_iter().enumerate() {
+                match internal_forces_power(&c.0, &c.1, &c.2, c.3, c.4) {
+                    Ok((g, pw)) => {
+                        assert!(jacobian_ok(j[k]));
+                        let bits = |f: &[Vec2; 3]| f.map(|n| n.map(f64::to_bits));
+                        assert_eq!(bits(&f[k]), bits(&g));
+                        assert_eq!(p[k].to_bits(), pw.to_bits());
+                        let g2 = internal_forces(&c.0, &c.1, &c.2, c.3, c.4).unwrap();
+                        assert_eq!(bits(&f[k]), bits(&g2));
+                    }
+                    Err(e) => {
+                        inverted += 1;
+                        assert!(!jacobian_ok(j[k]));
+                        assert_eq!(j[k].to_bits(), e.jacobian.to_bits());
+                    }
+                }
+            }
+        }
+        // the 8 flipped and 8 NaN elements at least (the nearly flat ones may round either way)
+        assert!(inverted >= 16, "{inverted}");
+    }
 }
