@@ -641,7 +641,7 @@ fn comparison_rejects_match_the_min_max_forms() {
     use super::potential::{bbox_apart, outside_an_edge};
     let mut rng = Mix(5);
     let pick = [0.0, -0.0, 1.0, -1.0, 0.5, f64::INFINITY, f64::NEG_INFINITY];
-    let mut val = |rng: &mut Mix| {
+    let val = |rng: &mut Mix| {
         let u = rng.range(0.0, 1.0);
         if u < 0.5 {
             pick[(rng.range(0.0, 7.0) as usize).min(6)]
