@@ -633,69 +633,47 @@ fn friction_sticks_then_slides_and_resets() {
     assert!(!o.touching && slip == [0.0; 6] && o.tangential_energy == 0.0);
 }
 
-/// Speed of the pair kernel (run with `cargo test --lib contact::tests::bench -- --ignored
-/// --nocapture`; the test profile is optimised).
+/// The quick rejects by plain comparisons give the answers of the `f64::min`/`max` forms they
+/// replaced, on random boxes with ties, signed zeros and infinities; and the separating-axis
+/// test the NaN-ignoring answer of `max`, NaNs included.
 #[test]
-#[ignore]
-fn bench_pair_kernel() {
-    use std::hint::black_box;
-    use std::time::Instant;
-    let law = ContactLaw {
-        pn: PN,
-        pt: 0.5 * PN,
-        mu: 0.5,
-    };
-    let ps = pairs();
-    let mut rng = Mix(1);
-    let v = [0, 1, 2].map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]);
-    let far: Vec<_> = ps
-        .iter()
-        .map(|(a, b)| (*a, b.map(|p| [p[0] + 5.0, p[1]])))
-        .collect();
-    // separating-axis rejects: bounding boxes overlap, triangles do not
-    let sat: Vec<_> = (0..ps.len())
-        .map(|i| {
-            let s = 0.01 * i as f64;
-            (
-                [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
-                [[0.8 + s, 0.8], [1.5, 0.6 + s], [1.2, 1.4]],
-            )
-        })
-        .collect();
-    for (name, set) in [
-        ("overlapping", &ps),
-        ("bbox-rejected", &far),
-        ("sat-rejected", &sat),
-    ] {
-        for kind in ["pair_forces", "normal_forces"] {
-            let reps = 200_000 / set.len().max(1);
-            let mut acc = 0.0;
-            let t0 = Instant::now();
-            for _ in 0..reps {
-                for (a, b) in set.iter() {
-                    let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
-                    if kind == "pair_forces" {
-                        let mut slip = [0.0; 6];
-                        let o = pair_forces(
-                            black_box(a),
-                            &v,
-                            black_box(b),
-                            &v,
-                            &law,
-                            1e-6,
-                            &mut slip,
-                            &mut fa,
-                            &mut fb,
-                        );
-                        acc += o.depth;
-                    } else {
-                        normal_forces(black_box(a), black_box(b), PN, &mut fa, &mut fb);
-                    }
-                    acc += black_box(fa)[0][0];
-                }
-            }
-            let ns = t0.elapsed().as_nanos() as f64 / (reps * set.len()) as f64;
-            println!("{kind:14} {name:14}: {ns:7.1} ns/pair ({acc:e})");
+fn comparison_rejects_match_the_min_max_forms() {
+    use super::potential::{bbox_apart, outside_an_edge};
+    let mut rng = Mix(5);
+    let pick = [0.0, -0.0, 1.0, -1.0, 0.5, f64::INFINITY, f64::NEG_INFINITY];
+    let val = |rng: &mut Mix| {
+        let u = rng.range(0.0, 1.0);
+        if u < 0.5 {
+            pick[(rng.range(0.0, 7.0) as usize).min(6)]
+        } else {
+            rng.range(-1.0, 1.0)
         }
+    };
+    let (mut apart, mut outside) = (0, 0);
+    for _ in 0..20_000 {
+        let xa: [Vec2; 3] = [0; 3].map(|_| [val(&mut rng), val(&mut rng)]);
+        let xb: [Vec2; 3] = [0; 3].map(|_| [val(&mut rng), val(&mut rng)]);
+        let lo = |x: &[Vec2; 3], c: usize| x[0][c].min(x[1][c]).min(x[2][c]);
+        let hi = |x: &[Vec2; 3], c: usize| x[0][c].max(x[1][c]).max(x[2][c]);
+        let old = hi(&xa, 0) < lo(&xb, 0)
+            || hi(&xb, 0) < lo(&xa, 0)
+            || hi(&xa, 1) < lo(&xb, 1)
+            || hi(&xb, 1) < lo(&xa, 1);
+        assert_eq!(bbox_apart(&xa, &xb), old, "{xa:?} {xb:?}");
+        apart += old as u32;
+        let mut l = [[0.0; 3]; 3];
+        for lj in l.iter_mut() {
+            for v in lj.iter_mut() {
+                *v = if rng.range(0.0, 1.0) < 0.1 {
+                    f64::NAN
+                } else {
+                    val(&mut rng)
+                };
+            }
+        }
+        let old = (0..3).any(|k| l[0][k].max(l[1][k]).max(l[2][k]) <= 0.0);
+        assert_eq!(outside_an_edge(&l), old, "{l:?}");
+        outside += old as u32;
     }
+    assert!(apart > 1000 && apart < 19_000 && outside > 1000 && outside < 19_000);
 }

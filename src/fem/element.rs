@@ -194,6 +194,102 @@ pub fn internal_forces_power(
     Ok((nodal_forces(x, &sigma), power))
 }
 
+/// Two elements' [`internal_forces_power`] at once, lane by lane in `f64x2` (SSE2): the very
+/// operations of the scalar kernel in the same order (IEEE add, sub, mul, div and sign flips are
+/// exact per lane), so each lane's forces and power are bit for bit the scalar ones; twice the
+/// work per instruction, and the three divisions of two elements share the divider.
+///
+/// Returns per lane the forces, the viscous power and $J$; a lane whose $J$ fails the check of
+/// [`internal_forces`] (not positive or not finite) is to be treated as inverted by the caller
+/// (its forces are then meaningless).
+#[inline]
+pub fn internal_forces_x2(
+    x: [&[Vec2; 3]; 2],
+    v: [&[Vec2; 3]; 2],
+    inv_x0: [&[f64; 4]; 2],
+    lame: [Lame; 2],
+    eta: [f64; 2],
+) -> ([[Vec2; 3]; 2], [f64; 2], [f64; 2]) {
+    use wide::f64x2;
+    let w = |a: f64, b: f64| f64x2::new([a, b]);
+    let node = |p: [&[Vec2; 3]; 2], n: usize, c: usize| w(p[0][n][c], p[1][n][c]);
+    let (x0, y0) = (node(x, 0, 0), node(x, 0, 1));
+    let (x1, y1) = (node(x, 1, 0), node(x, 1, 1));
+    let (x2, y2) = (node(x, 2, 0), node(x, 2, 1));
+    let xh = [x1 - x0, x2 - x0, y1 - y0, y2 - y0];
+    let inv = |k: usize| w(inv_x0[0][k], inv_x0[1][k]);
+    let b = [inv(0), inv(1), inv(2), inv(3)];
+    // F = x̂ X̂⁻¹, J = det F
+    let f = [
+        xh[0] * b[0] + xh[1] * b[2],
+        xh[0] * b[1] + xh[1] * b[3],
+        xh[2] * b[0] + xh[3] * b[2],
+        xh[2] * b[1] + xh[3] * b[3],
+    ];
+    let j = f[0] * f[3] - f[1] * f[2];
+    // D = sym(v̂ x̂⁻¹)
+    let vh = [
+        node(v, 1, 0) - node(v, 0, 0),
+        node(v, 2, 0) - node(v, 0, 0),
+        node(v, 1, 1) - node(v, 0, 1),
+        node(v, 2, 1) - node(v, 0, 1),
+    ];
+    let det_xh = xh[0] * xh[3] - xh[1] * xh[2];
+    let r = f64x2::splat(1.0) / det_xh;
+    let xinv = [xh[3] * r, -xh[1] * r, -xh[2] * r, xh[0] * r];
+    let l = [
+        vh[0] * xinv[0] + vh[1] * xinv[2],
+        vh[0] * xinv[1] + vh[1] * xinv[3],
+        vh[2] * xinv[0] + vh[3] * xinv[2],
+        vh[2] * xinv[1] + vh[3] * xinv[3],
+    ];
+    let half = f64x2::splat(0.5);
+    let one = f64x2::splat(1.0);
+    let d = [l[0], l[3], half * (l[1] + l[2])];
+    // Cauchy stress
+    let bxx = f[0] * f[0] + f[1] * f[1];
+    let byy = f[2] * f[2] + f[3] * f[3];
+    let bxy = f[0] * f[2] + f[1] * f[3];
+    let mu = w(lame[0].mu, lame[1].mu);
+    let lambda = w(lame[0].lambda, lame[1].lambda);
+    let eta = w(eta[0], eta[1]);
+    let mj = mu / j;
+    let vol = half * lambda * (j - one / j);
+    let sxx = mj * (bxx - one) + vol + eta * d[0];
+    let syy = mj * (byy - one) + vol + eta * d[1];
+    let sxy = mj * bxy + eta * d[2];
+    let area = half * det_xh;
+    let power = area * eta * (d[0] * d[0] + d[1] * d[1] + f64x2::splat(2.0) * d[2] * d[2]);
+    // nodal forces ½σn
+    let n0 = [y2 - y1, x1 - x2];
+    let n1 = [y0 - y2, x2 - x0];
+    let f0 = [
+        half * (sxx * n0[0] + sxy * n0[1]),
+        half * (sxy * n0[0] + syy * n0[1]),
+    ];
+    let f1 = [
+        half * (sxx * n1[0] + sxy * n1[1]),
+        half * (sxy * n1[0] + syy * n1[1]),
+    ];
+    let f2 = [-(f0[0] + f1[0]), -(f0[1] + f1[1])];
+    let lanes = |q: [f64x2; 2]| {
+        let (a, b) = (q[0].to_array(), q[1].to_array());
+        [[a[0], b[0]], [a[1], b[1]]]
+    };
+    let (g0, g1, g2) = (lanes(f0), lanes(f1), lanes(f2));
+    (
+        [[g0[0], g1[0], g2[0]], [g0[1], g1[1], g2[1]]],
+        power.to_array(),
+        j.to_array(),
+    )
+}
+
+/// Whether $J$ passes the check of [`internal_forces`] (positive and finite).
+#[inline]
+pub fn jacobian_ok(j: f64) -> bool {
+    valid_jacobian(j)
+}
+
 /// Strain energy of the element (J per m thickness): $A_0\psi$ with
 /// $\psi = \frac\mu2(\operatorname{tr}B - 2 - 2\ln J) + \frac\lambda4(J^2 - 1 - 2\ln J)$,
 /// the hyperelastic potential whose Cauchy stress is the elastic part of [`stress`].
@@ -522,5 +618,64 @@ mod tests {
         // reference rejects clockwise / degenerate input
         assert!(reference(&flipped).is_none());
         assert!(reference(&flat).is_none());
+    }
+
+    /// The two-lane kernel is the scalar kernel bit for bit in each lane, for random distorted
+    /// elements with random velocities and materials, and flags the same elements as inverted
+    /// (flipped, flat, NaN) with the same J.
+    #[test]
+    fn two_lane_kernel_is_the_scalar_kernel_bit_for_bit() {
+        let mut r = Mix(11);
+        let mut rnd = |lo: f64, hi: f64| lo + (hi - lo) * r.next();
+        let mut cases = Vec::new();
+        for i in 0..400 {
+            let x0 = [
+                [rnd(-0.1, 0.1), rnd(-0.1, 0.1)],
+                [rnd(0.9, 1.1), rnd(-0.1, 0.3)],
+                [rnd(-0.2, 0.4), rnd(0.8, 1.2)],
+            ];
+            let (inv, _) = reference(&x0).unwrap();
+            let s = rnd(1e-3, 0.05);
+            let mut x = x0.map(|p| [s * p[0] + rnd(-0.1, 0.1) * s, s * p[1] + rnd(-0.1, 0.1) * s]);
+            match i % 50 {
+                7 => x[2] = [x[1][0], -x[2][1]], // flipped
+                13 => x[2] = [2.0 * x[1][0] - x[0][0], 2.0 * x[1][1] - x[0][1]], // flat
+                29 => x[0][1] = f64::NAN,
+                _ => {}
+            }
+            let v = [0; 3].map(|_| [rnd(-1.0, 1.0), rnd(-1.0, 1.0)]);
+            let l = Lame::plane_strain(rnd(1e9, 50e9), rnd(0.0, 0.45));
+            cases.push((x, v, inv, l, rnd(0.0, 1e4)));
+        }
+        let mut inverted = 0;
+        for q in cases.chunks_exact(2) {
+            let (a, b) = (&q[0], &q[1]);
+            let (f, p, j) = internal_forces_x2(
+                [&a.0, &b.0],
+                [&a.1, &b.1],
+                [&a.2, &b.2],
+                [a.3, b.3],
+                [a.4, b.4],
+            );
+            for (k, c) in [a, b].into_iter().enumerate() {
+                match internal_forces_power(&c.0, &c.1, &c.2, c.3, c.4) {
+                    Ok((g, pw)) => {
+                        assert!(jacobian_ok(j[k]));
+                        let bits = |f: &[Vec2; 3]| f.map(|n| n.map(f64::to_bits));
+                        assert_eq!(bits(&f[k]), bits(&g));
+                        assert_eq!(p[k].to_bits(), pw.to_bits());
+                        let g2 = internal_forces(&c.0, &c.1, &c.2, c.3, c.4).unwrap();
+                        assert_eq!(bits(&f[k]), bits(&g2));
+                    }
+                    Err(e) => {
+                        inverted += 1;
+                        assert!(!jacobian_ok(j[k]));
+                        assert_eq!(j[k].to_bits(), e.jacobian.to_bits());
+                    }
+                }
+            }
+        }
+        // the 8 flipped and 8 NaN elements at least (the nearly flat ones may round either way)
+        assert!(inverted >= 16, "{inverted}");
     }
 }

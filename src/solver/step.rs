@@ -177,7 +177,7 @@ impl Solver {
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
                     for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                        *o = pair_kernel(m, &law, surface, dt, p);
+                        pair_kernel(m, &law, surface, dt, p, o);
                     }
                     pc.collect(m, ps, outs, node_chunks);
                     t0.elapsed()
@@ -319,13 +319,14 @@ impl Solver {
         let mass = &m.mass;
         // gravity acts on the true masses (× κ) when selective scaling has changed `mass`
         let weight: &[f64] = self.weight_mass.as_deref().unwrap_or(mass);
-        let (ptr, items, ef) = (&self.gather_ptr, &self.gather, &self.elem_f);
+        let (ptr, items) = (&self.gather_ptr, &self.gather);
+        let ef = self.elem_f.as_flattened();
         let pcs = &self.pair_chunks;
         let joints = m
             .fracture
             .as_ref()
             .map(|fr| (&fr.gather_ptr[..], &fr.gather[..]));
-        let jf = &self.joint_f;
+        let jf = self.joint_f.as_flattened();
         let track = s.track_energy && pending.is_some();
         let elem_p = &self.elem_p;
         // the viscous dissipation is one serial sum in element order: run it beside the nodes
@@ -344,14 +345,15 @@ impl Solver {
                             let n = base + k;
                             let mut sum = [0.0, 0.0];
                             for &it in &items[ptr[n] as usize..ptr[n + 1] as usize] {
-                                let g = ef[(it / 3) as usize][(it % 3) as usize];
+                                // item 3e + k: node k of active element e
+                                let g = ef[it as usize];
                                 sum[0] += g[0];
                                 sum[1] += g[1];
                             }
                             if let Some((jptr, jitems)) = joints {
                                 let mut js = [0.0, 0.0];
                                 for &it in &jitems[jptr[n] as usize..jptr[n + 1] as usize] {
-                                    let g = jf[(it / 4) as usize][(it % 4) as usize];
+                                    let g = jf[it as usize]; // 4j + k
                                     js[0] += g[0];
                                     js[1] += g[1];
                                 }
@@ -403,6 +405,9 @@ impl Solver {
 /// Internal forces (and viscous power when `track`) of one chunk of active triangles, with the
 /// materials' viscosity × `eta_f` (see [`crate::solver::Solver::viscosity_factor`]); the first
 /// inverted element, if any (its forces are zero).
+///
+/// Two elements at a time ([`element::internal_forces_x2`], bit for bit the scalar kernel per
+/// lane), an odd last one by the scalar kernel.
 #[inline]
 fn element_chunk(
     m: &crate::model::Model,
@@ -413,7 +418,46 @@ fn element_chunk(
     eta_f: f64,
 ) -> Option<(u32, f64)> {
     let mut first = None;
-    for ((&t, f), p) in ts.iter().zip(fs.iter_mut()).zip(ps.iter_mut()) {
+    let mut note = |t: usize, j: f64| {
+        if first.is_none() {
+            first = Some((t as u32, j));
+        }
+    };
+    let mut t2 = ts.chunks_exact(2);
+    let mut f2 = fs.chunks_exact_mut(2);
+    let mut p2 = ps.chunks_exact_mut(2);
+    for ((t, f), p) in (&mut t2).zip(&mut f2).zip(&mut p2) {
+        let (a, b) = (t[0] as usize, t[1] as usize);
+        let (ma, mb) = (
+            &m.materials[m.tri_mat[a] as usize],
+            &m.materials[m.tri_mat[b] as usize],
+        );
+        let (xa, xb) = (m.tri_x(a), m.tri_x(b));
+        let (va, vb) = (m.tri_v(a), m.tri_v(b));
+        let (g, pw, j) = element::internal_forces_x2(
+            [&xa, &xb],
+            [&va, &vb],
+            [&m.inv_x0[a], &m.inv_x0[b]],
+            [ma.lame, mb.lame],
+            [ma.eta * eta_f, mb.eta * eta_f],
+        );
+        for k in 0..2 {
+            if element::jacobian_ok(j[k]) {
+                f[k] = g[k];
+                p[k] = if track { pw[k] } else { 0.0 };
+            } else {
+                f[k] = [[0.0; 2]; 3];
+                p[k] = 0.0;
+                note(t[k] as usize, j[k]);
+            }
+        }
+    }
+    let rest = t2
+        .remainder()
+        .iter()
+        .zip(f2.into_remainder())
+        .zip(p2.into_remainder());
+    for ((&t, f), p) in rest {
         let t = t as usize;
         let mat = &m.materials[m.tri_mat[t] as usize];
         let (x, v) = (m.tri_x(t), m.tri_v(t));
@@ -431,16 +475,15 @@ fn element_chunk(
             Err(e) => {
                 *f = [[0.0; 2]; 3];
                 *p = 0.0;
-                if first.is_none() {
-                    first = Some((t as u32, e.jacobian));
-                }
+                note(t, e.jacobian);
             }
         }
     }
     first
 }
 
-/// The contact kernel of one pair (updates its friction history).
+/// The contact kernel of one pair (updates its friction history), written into its slot `r` in
+/// place (a returned `PairResult` cost a `memcpy` call per candidate pair).
 #[inline]
 fn pair_kernel(
     m: &crate::model::Model,
@@ -448,9 +491,11 @@ fn pair_kernel(
     surface: bool,
     dt: f64,
     p: &mut Pair,
-) -> PairResult {
+    r: &mut PairResult,
+) {
     let (a, b) = (p.a as usize, p.b as usize);
-    let mut r = PairResult::default();
+    r.fa = [[0.0; 2]; 3];
+    r.fb = [[0.0; 2]; 3];
     r.out = if surface {
         potential::pair_forces_masked(
             &m.tri_x(a),
@@ -478,7 +523,6 @@ fn pair_kernel(
             &mut r.fb,
         )
     };
-    r
 }
 
 impl PairChunk {
