@@ -66,6 +66,16 @@ pub struct Material {
     pub poisson: f64,
     /// viscous coefficient η of σ = ηD, Pa·s
     pub damping: f64,
+    /// The 2-D idealisation of the triangles (`docs/theory.md` §1.2).
+    pub plane: Plane,
+}
+
+/// Plane strain (ε_zz = 0, the default) or plane stress (σ_zz = 0, as in Y2D's triangle).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Plane {
+    #[default]
+    Strain,
+    Stress,
 }
 
 impl Material {
@@ -83,6 +93,8 @@ impl Material {
 pub struct ContactSpec {
     /// radians (file: degrees)
     pub friction_angle: f64,
+    /// radians: pairs with a wall or any kinematic body (default: `friction_angle`)
+    pub wall_friction_angle: f64,
     /// Pa
     pub normal_penalty: f64,
     /// Pa

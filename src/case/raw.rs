@@ -37,12 +37,14 @@ pub struct RawMaterial {
     pub young: Option<f64>,
     pub poisson: Option<f64>,
     pub damping: Option<f64>,
+    pub plane: Option<String>,
 }
 
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RawContact {
     pub friction_angle: Option<f64>,
+    pub wall_friction_angle: Option<f64>,
     pub normal_penalty: Option<f64>,
     pub tangential_penalty: Option<f64>,
 }

@@ -32,6 +32,24 @@ impl Lame {
         }
     }
 
+    /// Plane stress: $\lambda^* = E\nu/(1-\nu^2) = 2\lambda\mu/(\lambda+2\mu)$, $\mu = E/(2(1+\nu))$
+    /// (docs/theory.md §1.2): the same 2-D law with σ_zz = 0 instead of ε_zz = 0, so that
+    /// uniaxial stress gives E and ν and a confined block E/(1−ν²) and K0 = ν.
+    pub fn plane_stress(young: f64, poisson: f64) -> Self {
+        Lame {
+            lambda: young * poisson / (1.0 - poisson * poisson),
+            mu: young / (2.0 * (1.0 + poisson)),
+        }
+    }
+
+    /// The constants of `plane`.
+    pub fn of(young: f64, poisson: f64, plane: crate::case::Plane) -> Self {
+        match plane {
+            crate::case::Plane::Strain => Self::plane_strain(young, poisson),
+            crate::case::Plane::Stress => Self::plane_stress(young, poisson),
+        }
+    }
+
     /// P-wave modulus $\lambda + 2\mu$ (Pa), the stiffness behind the dilatational wave speed.
     #[inline]
     pub fn p_modulus(&self) -> f64 {

@@ -98,7 +98,7 @@ impl Model {
             .materials
             .iter()
             .map(|m| MaterialParams {
-                lame: Lame::plane_strain(m.young, m.poisson),
+                lame: Lame::of(m.young, m.poisson, m.plane),
                 eta: m.damping,
                 density: m.density,
                 young: m.young,

@@ -15,10 +15,16 @@ pub fn contact_law(case: &Case) -> ContactLaw {
     }
 }
 
+/// μ = tan(`contact.wall_friction_angle`) for pairs with a wall or any kinematic body.
+pub fn wall_friction(case: &Case) -> f64 {
+    case.contact.wall_friction_angle.tan()
+}
+
 /// A solver for a built scene (the generated particles are registered for gradual inflation).
 pub fn for_scene(case: &Case, scene: &Scene) -> Solver {
     let model = Model::from_scene(case, scene);
     let mut s = Solver::new(model, contact_law(case));
+    s.wall_mu = wall_friction(case);
     if let Some(rep) = &scene.sample {
         let (bodies, centres) = scene
             .bodies

@@ -100,6 +100,9 @@ pub struct StepSettings {
 pub struct Solver {
     pub model: Model,
     pub law: ContactLaw,
+    /// Coulomb μ of pairs with a kinematic body (a wall): `contact.wall_friction_angle`; equal
+    /// to `law.mu` unless the case asks otherwise.
+    pub wall_mu: f64,
     /// Current motion of each body (the stage's overrides applied).
     pub motion: Vec<Motion>,
     /// `kinematic[body]`: motion prescribed (fixed or velocity): no internal forces, no integration.
@@ -172,6 +175,7 @@ impl Solver {
         let mut s = Solver {
             model,
             law,
+            wall_mu: law.mu,
             motion,
             kinematic: Vec::new(),
             active_tris: Vec::new(),
@@ -231,6 +235,7 @@ impl Solver {
         Solver {
             model: self.model.clone(),
             law: self.law,
+            wall_mu: self.wall_mu,
             motion: self.motion.clone(),
             kinematic: self.kinematic.clone(),
             active_tris: self.active_tris.clone(),

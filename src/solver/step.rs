@@ -161,9 +161,13 @@ impl Solver {
                 .collect()
         };
         let mut law = self.law;
+        let mut wall_law = self.law;
+        wall_law.mu = self.wall_mu;
         if !self.friction {
             law.mu = 0.0;
+            wall_law.mu = 0.0;
         }
+        let (kin, tri_body) = (&self.kinematic, &m.tri_body);
         let surface = self.surface_potential;
         let dt = s.dt;
         let (pairs, pair_out, chunks) =
@@ -177,7 +181,11 @@ impl Solver {
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
                     for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                        pair_kernel(m, &law, surface, dt, p, o);
+                        // pairs with a wall (any kinematic body) take the wall friction
+                        let wall = kin[tri_body[p.a as usize] as usize]
+                            || kin[tri_body[p.b as usize] as usize];
+                        let l = if wall { &wall_law } else { &law };
+                        pair_kernel(m, l, surface, dt, p, o);
                     }
                     pc.collect(m, ps, outs, node_chunks);
                     t0.elapsed()

@@ -36,21 +36,34 @@ fn fit_acceleration(samples: &[(f64, f64)]) -> f64 {
 /// a = g(sin θ − μ cos θ) (θ = 30°, μ = 0.3: 2.356 m/s²), tolerance 2 % (the block's normal
 /// oscillation after landing and the tangential spring's elastic stage bias the fit slightly).
 /// Sticking (θ = 30°, μ = 1): a/g = 0 within 1e-3. The energy balance (kinetic + strain + contact
-/// + dissipated − work) stays within 1 % of the work done by gravity.
+/// + dissipated − work) stays within 1 % of the work done by gravity. Wall friction: with the
+/// particles' μ = 1 (they would stick) and `wall_friction_angle` giving μ_w = 0.3 on the fixed
+/// floor, the block slides at g(sin θ − μ_w cos θ), tolerance 2 %.
 pub fn incline(quick: bool) -> Vec<Row> {
     let duration = if quick { 0.1 } else { 0.2 };
     let mut rows = Vec::new();
-    for (mu, safety) in [(0.3f64, 0.4), (0.3, 0.2), (0.3, 0.1), (1.0, 0.2)] {
+    let cases = [
+        (0.3f64, None, 0.4),
+        (0.3, None, 0.2),
+        (0.3, None, 0.1),
+        (1.0, None, 0.2),
+        (1.0, Some(0.3f64), 0.2),
+    ];
+    for (mu_particles, mu_wall, safety) in cases {
         if quick && (safety == 0.4 || safety == 0.1) {
             continue;
         }
+        let mu = mu_wall.unwrap_or(mu_particles);
         let t0 = Instant::now();
         let theta = 30f64.to_radians();
+        let wall = mu_wall.map_or(String::new(), |m| {
+            format!("wall_friction_angle = {}\n", m.atan().to_degrees())
+        });
         let text = format!(
-            "[materials.rock]\ndamping = 20000.0\n[contact]\nfriction_angle = {}\n\
+            "[materials.rock]\ndamping = 20000.0\n[contact]\nfriction_angle = {}\n{wall}\
              [[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [0.05, 0.0], [0.05, 0.05], [0.0, 0.05]]\nelement_size = 0.025\n\
              [[body]]\nname = \"floor\"\npolygon = [[-0.1, -0.05], [0.4, -0.05], [0.4, 0.0], [-0.1, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.05\n",
-            mu.atan().to_degrees()
+            mu_particles.atan().to_degrees()
         );
         let (_case, mut s) = setup(&text);
         let g = [G * theta.sin(), -G * theta.cos()];
@@ -70,7 +83,10 @@ pub fn incline(quick: bool) -> Vec<Row> {
         let mut r = if expected > 0.0 {
             row(
                 "block on incline",
-                &format!("sliding a m/s2, mu {mu}, safety {safety}"),
+                &match mu_wall {
+                    None => format!("sliding a m/s2, mu {mu}, safety {safety}"),
+                    Some(_) => format!("sliding a m/s2, wall mu {mu} (particles {mu_particles})"),
+                },
                 expected,
                 a,
                 2e-2,
@@ -88,7 +104,7 @@ pub fn incline(quick: bool) -> Vec<Row> {
         rows.push(r);
         // the balance of the sliding runs; in the sticking run the work is tiny and the bookkeeping
         // of the tangential springs' energy (k_t varies with the contact length) dominates it
-        if expected > 0.0 {
+        if expected > 0.0 && mu_wall.is_none() {
             let e = EnergyRow::of(&s);
             rows.push(row(
                 "block on incline",

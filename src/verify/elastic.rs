@@ -191,7 +191,7 @@ fn face_mean(s: &Solver, body: usize, axis: usize, at: f64, tol: f64) -> f64 {
 /// A quasi-static compression of a 0.1 m block by a frictionless platen; returns
 /// (Δσ_yy/Δε_yy, −Δε_xx/Δε_yy, Δσ_xx/Δσ_yy) between half and full load, strains measured on the
 /// block's own faces (so the contact layers' compliance does not enter).
-fn compress_block(confined: bool, quick: bool) -> (f64, f64, f64) {
+fn compress_block(confined: bool, quick: bool, plane_stress: bool) -> (f64, f64, f64) {
     let side = if confined {
         "[[body]]\nname = \"left\"\npolygon = [[-0.02, 0.0], [0.0, 0.0], [0.0, 0.1], [-0.02, 0.1]]\nmotion = \"fixed\"\nelement_size = 0.02\n\
          [[body]]\nname = \"right\"\npolygon = [[0.1, 0.0], [0.12, 0.0], [0.12, 0.1], [0.1, 0.1]]\nmotion = \"fixed\"\nelement_size = 0.02\n"
@@ -199,8 +199,13 @@ fn compress_block(confined: bool, quick: bool) -> (f64, f64, f64) {
         ""
     };
     let h = if quick { 0.025 } else { 0.0125 };
+    let plane = if plane_stress {
+        "plane = \"stress\"\n"
+    } else {
+        ""
+    };
     let text = format!(
-        "[materials.rock]\ndamping = 80000.0\n[contact]\nfriction_angle = 0.0\nnormal_penalty = 200e9\n\
+        "[materials.rock]\ndamping = 80000.0\n{plane}[contact]\nfriction_angle = 0.0\nnormal_penalty = 200e9\n\
          [[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]\nelement_size = {h}\n\
          [[body]]\nname = \"bottom\"\npolygon = [[-0.02, -0.02], [0.12, -0.02], [0.12, 0.0], [-0.02, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.02\n\
          [[body]]\nname = \"top\"\npolygon = [[-0.02, 0.1], [0.12, 0.1], [0.12, 0.12], [-0.02, 0.12]]\nmotion = \"fixed\"\nelement_size = 0.02\n{side}"
@@ -249,7 +254,7 @@ fn compress_block(confined: bool, quick: bool) -> (f64, f64, f64) {
 /// ηε̇ (~0.1 %) are the error sources.
 pub fn uniaxial_stress(quick: bool) -> Vec<Row> {
     timed(|| {
-        let (m, nu, _) = compress_block(false, quick);
+        let (m, nu, _) = compress_block(false, quick, false);
         vec![
             row(
                 "uniaxial stress",
@@ -273,7 +278,7 @@ pub fn uniaxial_stress(quick: bool) -> Vec<Row> {
 /// modulus λ+2μ = 22.22 GPa and K0 = ν/(1−ν) = 0.25. Tolerance 1 %, as for uniaxial stress.
 pub fn confined_block(quick: bool) -> Vec<Row> {
     timed(|| {
-        let (m, _, k0) = compress_block(true, quick);
+        let (m, _, k0) = compress_block(true, quick, false);
         let l = lame();
         vec![
             row(
@@ -290,6 +295,28 @@ pub fn confined_block(quick: bool) -> Vec<Row> {
                 k0,
                 1e-2,
             ),
+        ]
+    })
+}
+
+/// Plane stress (`materials.NAME.plane = "stress"`, λ* = Eν/(1−ν²)): uniaxial stress gives E and
+/// ν themselves, a confined block M = E/(1−ν²) = 20.83 GPa and K0 = ν = 0.2. Tolerance 1 %, as
+/// for plane strain.
+pub fn plane_stress(quick: bool) -> Vec<Row> {
+    timed(|| {
+        let (e, nu, _) = compress_block(false, quick, true);
+        let (m, _, k0) = compress_block(true, quick, true);
+        vec![
+            row("plane stress", "uniaxial apparent E Pa", E, e, 1e-2),
+            row("plane stress", "uniaxial apparent nu", NU, nu, 1e-2),
+            row(
+                "plane stress",
+                "confined modulus E/(1-nu^2) Pa",
+                E / (1.0 - NU * NU),
+                m,
+                1e-2,
+            ),
+            row("plane stress", "confined K0 = nu", NU, k0, 1e-2),
         ]
     })
 }

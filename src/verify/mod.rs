@@ -87,6 +87,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(elastic::rigid_rotation(quick));
     rows.extend(elastic::uniaxial_stress(quick));
     rows.extend(elastic::confined_block(quick));
+    rows.extend(elastic::plane_stress(quick));
     rows.extend(waves::p_wave(quick));
     rows.extend(stability::element_limit(quick));
     rows.extend(contact::incline(quick));

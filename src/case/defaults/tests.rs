@@ -66,11 +66,16 @@ fn every_raw_key_is_in_the_table() {
         ("run", &["name", "seed", "output", "threads"]),
         (
             "materials.NAME",
-            &["density", "young", "poisson", "damping"],
+            &["density", "young", "poisson", "damping", "plane"],
         ),
         (
             "contact",
-            &["friction_angle", "normal_penalty", "tangential_penalty"],
+            &[
+                "friction_angle",
+                "wall_friction_angle",
+                "normal_penalty",
+                "tangential_penalty",
+            ],
         ),
         (
             "sample",

@@ -4,7 +4,7 @@ use super::check::Check;
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::{RawContact, RawMaterial};
-use crate::case::{ContactSpec, Material};
+use crate::case::{ContactSpec, Material, Plane};
 use std::collections::BTreeMap;
 
 /// Materials in name order (the map's order).
@@ -28,6 +28,16 @@ pub(super) fn validate_materials(
                 "Poisson's ratio",
             )?,
             damping: c.non_negative(&k("damping"), m.damping.unwrap_or(D::DAMPING), "damping")?,
+            plane: match m.plane.as_deref() {
+                None | Some("strain") => Plane::Strain,
+                Some("stress") => Plane::Stress,
+                Some(other) => {
+                    return Err(c.err(
+                        &k("plane"),
+                        format!("unknown idealisation \"{other}\"; allowed: \"strain\" (plane strain, the default), \"stress\" (plane stress)"),
+                    ))
+                }
+            },
             name: mname,
         });
     }
@@ -35,18 +45,27 @@ pub(super) fn validate_materials(
 }
 
 pub(super) fn validate_contact(c: &Check, rc: RawContact) -> R<ContactSpec> {
+    let friction_angle = c.range(
+        "contact.friction_angle",
+        rc.friction_angle.unwrap_or(D::FRICTION_ANGLE),
+        0.0,
+        90.0,
+        true,
+        false,
+        "friction angle (degrees)",
+    )?;
+    let wall_friction_angle = c.range(
+        "contact.wall_friction_angle",
+        rc.wall_friction_angle.unwrap_or(friction_angle),
+        0.0,
+        90.0,
+        true,
+        false,
+        "wall friction angle (degrees)",
+    )?;
     Ok(ContactSpec {
-        friction_angle: c
-            .range(
-                "contact.friction_angle",
-                rc.friction_angle.unwrap_or(D::FRICTION_ANGLE),
-                0.0,
-                90.0,
-                true,
-                false,
-                "friction angle (degrees)",
-            )?
-            .to_radians(),
+        friction_angle: friction_angle.to_radians(),
+        wall_friction_angle: wall_friction_angle.to_radians(),
         normal_penalty: c.positive(
             "contact.normal_penalty",
             rc.normal_penalty.unwrap_or(D::NORMAL_PENALTY),
