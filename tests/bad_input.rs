@@ -465,3 +465,28 @@ fn modulus_protocol_keys_are_checked() {
         &["stage.rest.modulus_from", "compress stages"],
     );
 }
+
+/// Wall friction, the plane idealisation and the relax force criterion are range-checked.
+#[test]
+fn wall_friction_plane_and_force_ratio_are_checked() {
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[contact]\nwall_friction_angle = 95.0\n"),
+        &[],
+        &["contact.wall_friction_angle = 95", "[0, 90)"],
+    );
+    rejects(
+        &with("poisson = 0.2", "poisson = 0.2\nplane = \"axisymmetric\""),
+        &[],
+        &["materials.rock.plane", "\"stress\""],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nuntil_force_ratio = 0.0\n"),
+        &[],
+        &["stage.rest.until_force_ratio", "until_force_ratio"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nuntil_force_ratio = 0.01\n"),
+        &[],
+        &["stage.load.until_force_ratio", "relax stages"],
+    );
+}
