@@ -186,33 +186,7 @@ fn stage_kind(
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
-            let missing: Vec<&str> = WALLS
-                .iter()
-                .copied()
-                .filter(|w| !bodies.iter().any(|b| b == w))
-                .collect();
-            if !missing.is_empty() {
-                return Err(c.err(&k("kind"), format!("a compress stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))));
-            }
-            let until_strain = c.range(
-                &k("until_strain"),
-                s.until_strain.unwrap_or(D::UNTIL_STRAIN),
-                0.0,
-                1.0,
-                false,
-                false,
-                "until_strain",
-            )?;
-            Ok(StageKind::Compress {
-                platen_velocity: c.positive(
-                    &k("platen_velocity"),
-                    s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
-                    "platen velocity (m/s, downward)",
-                )?,
-                until_strain,
-                modulus_window: modulus_window(c, &k("modulus_window"), s, until_strain)?,
-                modulus_from: modulus_from(c, &k("modulus_from"), s)?,
-            })
+            compress_kind(c, keys, s, bodies)
         }
         "dynamic" => {
             only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
@@ -357,4 +331,36 @@ fn modulus_from(c: &Check, key: &str, s: &RawStage) -> R<ModulusFrom> {
             format!("unknown wall \"{other}\"; allowed: \"top\", \"bottom\", \"mean\""),
         )),
     }
+}
+
+/// A compress stage's kind: its walls, speed, end strain and modulus protocol.
+fn compress_kind(c: &Check, keys: &Keys, s: &RawStage, bodies: &[String]) -> R<StageKind> {
+    let k = |f: &str| keys.k(f);
+    let missing: Vec<&str> = WALLS
+        .iter()
+        .copied()
+        .filter(|w| !bodies.iter().any(|b| b == w))
+        .collect();
+    if !missing.is_empty() {
+        return Err(c.err(&k("kind"), format!("a compress stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))));
+    }
+    let until_strain = c.range(
+        &k("until_strain"),
+        s.until_strain.unwrap_or(D::UNTIL_STRAIN),
+        0.0,
+        1.0,
+        false,
+        false,
+        "until_strain",
+    )?;
+    Ok(StageKind::Compress {
+        platen_velocity: c.positive(
+            &k("platen_velocity"),
+            s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
+            "platen velocity (m/s, downward)",
+        )?,
+        until_strain,
+        modulus_window: modulus_window(c, &k("modulus_window"), s, until_strain)?,
+        modulus_from: modulus_from(c, &k("modulus_from"), s)?,
+    })
 }
