@@ -42,14 +42,6 @@ impl Lame {
         }
     }
 
-    /// The constants of `plane`.
-    pub fn of(young: f64, poisson: f64, plane: crate::case::Plane) -> Self {
-        match plane {
-            crate::case::Plane::Strain => Self::plane_strain(young, poisson),
-            crate::case::Plane::Stress => Self::plane_stress(young, poisson),
-        }
-    }
-
     /// P-wave modulus $\lambda + 2\mu$ (Pa), the stiffness behind the dilatational wave speed.
     #[inline]
     pub fn p_modulus(&self) -> f64 {

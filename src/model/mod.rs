@@ -98,7 +98,10 @@ impl Model {
             .materials
             .iter()
             .map(|m| MaterialParams {
-                lame: Lame::of(m.young, m.poisson, m.plane),
+                lame: match m.plane {
+                    crate::case::Plane::Strain => Lame::plane_strain(m.young, m.poisson),
+                    crate::case::Plane::Stress => Lame::plane_stress(m.young, m.poisson),
+                },
                 eta: m.damping,
                 density: m.density,
                 young: m.young,
