@@ -101,7 +101,10 @@ fn solid_block_in_a_box_gives_the_constrained_modulus_and_k0() {
     assert!((k0 - nu / (1.0 - nu)).abs() < 0.02, "K0 {k0}");
     assert_eq!(s["stages"][0]["ended_by"], "until_strain");
     let csv = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
-    assert!(csv.starts_with("step,time,strain,stress,lateral_stress\n"));
+    // the contract's five columns come first, then fdem's wall columns
+    assert!(csv.starts_with(
+        "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance\n"
+    ));
 }
 
 /// Regression: the block's stress–strain curve against the committed golden file. Tolerance
