@@ -13,7 +13,7 @@
 //! forces on the sample + its weight| / max(|top force|, weight): 0 in static balance.
 
 use super::relax::{extent, sample_top};
-use super::stage::{EndedBy, Modes, Protocol, StepCx};
+use super::stage::{EndedBy, Protocol, StepCx};
 use crate::case::{Motion, Stage, StageKind};
 use crate::error::Failure;
 use crate::io::record::{num, Records};
@@ -207,14 +207,6 @@ impl Compress {
 }
 
 impl Protocol for Compress {
-    fn modes(&self, stage: &Stage) -> Modes {
-        Modes {
-            surface_potential: false,
-            friction: stage.friction,
-            joint_breakage: true,
-        }
-    }
-
     fn after_step(
         &mut self,
         s: &mut Solver,

@@ -1,7 +1,7 @@
 //! `dynamic`: the bodies' own motions with the stage's overrides, for `duration` or `max_steps`.
 
-use super::stage::{EndedBy, Modes, Protocol, StepCx};
-use crate::case::{Stage, StageKind};
+use super::stage::{EndedBy, Protocol, StepCx};
+use crate::case::StageKind;
 use crate::error::Failure;
 use crate::io::summary::StageSummary;
 use crate::solver::{Solver, StepSettings};
@@ -12,14 +12,6 @@ use serde::{Deserialize, Serialize};
 pub struct Dynamic;
 
 impl Protocol for Dynamic {
-    fn modes(&self, stage: &Stage) -> Modes {
-        Modes {
-            surface_potential: false,
-            friction: stage.friction,
-            joint_breakage: true,
-        }
-    }
-
     fn after_step(
         &mut self,
         s: &mut Solver,

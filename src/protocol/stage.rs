@@ -73,8 +73,14 @@ pub type EndedBy = &'static str;
 /// `after_step`, until `after_step` says the stage is done or `max_steps` is reached; then
 /// `end` and `summarize` on a normal exit.
 pub trait Protocol {
-    /// The solver modes of this kind; `friction` is the stage's own key.
-    fn modes(&self, stage: &Stage) -> Modes;
+    /// The solver modes of this kind; `friction` is the stage's own key. By default a loading
+    /// stage's: Munjiza's potential, joints break.
+    fn modes(&self, stage: &Stage) -> Modes {
+        Modes {
+            friction: stage.friction,
+            ..Modes::DEFAULT
+        }
+    }
     /// Adjusts the step settings when the loop starts (also after a resume).
     fn prepare(&self, _s: &Solver, _stage: &Stage, _set: &mut StepSettings) {}
     /// Whether the driver tracks the kinetic energy of each step (beside kinetic damping).
