@@ -77,7 +77,7 @@ impl Solver {
             .iter()
             .map(|&t| {
                 let (e, c) = triangle_limits(self, t as usize);
-                (e.min(c), t)
+                (super::timestep::combined(e, c), t)
             })
             .collect();
         limits.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));

@@ -1,7 +1,10 @@
-//! The critical time step of the current model (theory §5.2): the smallest of the element limit
-//! (the exact stability limit of each damped lumped-mass triangle,
-//! [`crate::fem::element_limit`]) over the free bodies' triangles and the contact limit
-//! $h\sqrt{ρ/p_n}$ over their surface triangles; ρ includes the stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
+//! The critical time step of the current model (theory §5.2): the smallest over the free bodies'
+//! triangles of the element limit $Δt_e$ (the exact stability limit of each damped lumped-mass
+//! triangle, [`crate::fem::element_limit`]), combined on surface triangles with the contact limit
+//! $Δt_c = h\sqrt{ρ/p_n}$ as $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ ([`combined`]): a surface node feels
+//! the element's stiffness and the contact's at once, and the measured limit of a triangle in
+//! contact lies below both alone when they are close (0.92–0.995 × the smaller at p_n = E, the
+//! `contact step` rows of `fdem verify`); ρ includes the stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
 //! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
 //! lies on at most two joints, which doubles its stiffness: see
 //! [`crate::fracture::joint_critical_dt`]).
@@ -12,8 +15,12 @@ use crate::geom;
 
 #[derive(Debug, Clone, Copy)]
 pub struct Critical {
+    /// Smallest element limit.
     pub element: f64,
+    /// Smallest contact estimate (infinite without surface triangles).
     pub contact: f64,
+    /// Smallest per-triangle combination of the two ([`combined`]).
+    pub combined: f64,
     /// Joint limit (infinite without joints).
     pub joint: f64,
     /// Triangle that sets the element limit.
@@ -21,8 +28,9 @@ pub struct Critical {
 }
 
 impl Critical {
+    /// The critical step: the combined element–contact limit or the joint limit.
     pub fn min(&self) -> f64 {
-        self.element.min(self.contact).min(self.joint)
+        self.combined.min(self.joint)
     }
 }
 
@@ -31,6 +39,7 @@ pub fn critical(s: &Solver) -> Critical {
     let mut c = Critical {
         element: f64::INFINITY,
         contact: f64::INFINITY,
+        combined: f64::INFINITY,
         joint: f64::INFINITY,
         element_tri: None,
     };
@@ -56,8 +65,20 @@ pub fn critical(s: &Solver) -> Critical {
             c.element_tri = Some(t);
         }
         c.contact = c.contact.min(contact);
+        c.combined = c.combined.min(combined(element, contact));
     }
     c
+}
+
+/// The limit of a triangle with element limit `element` and contact limit `contact`:
+/// $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ (theory §5.2). The highest rate of a node held by both
+/// springs is at most $\sqrt{ω_e^2 + ω_c^2}$ (the Rayleigh quotient of a sum), with $ω = 2/Δt$;
+/// `element` alone where `contact` is infinite, 0 where `element` is (degenerate).
+pub fn combined(element: f64, contact: f64) -> f64 {
+    if element <= 0.0 || contact <= 0.0 {
+        return 0.0;
+    }
+    1.0 / (1.0 / (element * element) + 1.0 / (contact * contact)).sqrt()
 }
 
 /// A triangle's element limit (damped) and contact limit (infinite off the surface), with the

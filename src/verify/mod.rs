@@ -7,6 +7,7 @@
 
 pub mod brazilian;
 mod contact;
+mod contact_step;
 mod elastic;
 mod joint;
 mod stability;
@@ -89,6 +90,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(elastic::confined_block(quick));
     rows.extend(waves::p_wave(quick));
     rows.extend(stability::element_limit(quick));
+    rows.extend(contact_step::contact_limit(quick));
     rows.extend(contact::incline(quick));
     rows.extend(contact::collision(quick));
     rows.extend(contact::penetration());

@@ -26,7 +26,7 @@ fn limits(s: &Solver) -> Vec<f64> {
         .iter()
         .map(|&t| {
             let (e, c) = timestep::triangle_limits(s, t as usize);
-            e.min(c)
+            timestep::combined(e, c)
         })
         .collect();
     l.sort_by(f64::total_cmp);
