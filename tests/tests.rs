@@ -5,6 +5,7 @@ mod util;
 mod bad_input;
 mod compress;
 mod ensemble;
+mod faults;
 mod fracture;
 mod fuzz;
 mod generate;

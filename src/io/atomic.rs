@@ -1,4 +1,8 @@
-//! Whole-or-nothing file writes: write `.NAME.tmp` in the target folder, flush, rename.
+//! Whole-or-nothing file writes: write `.NAME.tmp` in the target folder, flush, rename, then
+//! flush the folder (so that the rename survives a crash where the file system allows). A write
+//! that fails (folder not writable, disk full) removes its temporary and leaves the previous
+//! file whole; a process killed mid-write leaves at most a stale `.NAME.tmp`, which the next
+//! write of NAME replaces.
 
 use crate::error::RunError;
 use std::io::Write;
@@ -19,7 +23,12 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), RunError> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_data()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        // best effort: some file systems cannot open or flush a folder
+        if let Ok(d) = std::fs::File::open(dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
     })();
     res.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);

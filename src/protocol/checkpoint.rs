@@ -3,6 +3,11 @@
 //! rebuilds the scene from the case (deterministic), overwrites the evolving state with the
 //! checkpoint's, and continues; the outputs are byte-identical to an uninterrupted run.
 //! Floats are written as shortest round-trip decimals and read back exactly.
+//!
+//! The file is one header line, [`Header`] as JSON (format, fdem version, payload length and
+//! checksum), then the payload, the [`Checkpoint`] as JSON. `--resume` refuses (exit 2) a file
+//! without a valid header, of another format or fdem version, whose payload is shorter or longer
+//! than stated (truncated) or whose checksum differs (corrupted), and a checkpoint of another case.
 
 use super::stage::{Context, Saver, StageState};
 use crate::case::{Case, Motion};
@@ -17,6 +22,88 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 pub const FILE: &str = "checkpoint.json";
+
+/// Identifies a checkpoint file.
+pub const FORMAT: &str = "fdem-checkpoint";
+/// Layout version of the payload; bump it when [`Checkpoint`] or [`SolverState`] change.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The first line of a checkpoint file.
+#[derive(Serialize, Deserialize, Debug, PartialEq)]
+pub struct Header {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// [`FORMAT_VERSION`] of the writer.
+    pub format_version: u32,
+    /// The writer's fdem version (`CARGO_PKG_VERSION`): a checkpoint resumes only with the same.
+    pub fdem: String,
+    /// Payload length in bytes.
+    pub bytes: u64,
+    /// FNV-1a 64 of the payload, hex.
+    pub checksum: String,
+}
+
+/// FNV-1a 64 of `bytes`, as 16 hex digits.
+pub fn checksum(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The file's bytes: header line and payload.
+fn encode(payload: &[u8]) -> Vec<u8> {
+    let header = Header {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        fdem: env!("CARGO_PKG_VERSION").into(),
+        bytes: payload.len() as u64,
+        checksum: checksum(payload),
+    };
+    let mut out = serde_json::to_vec(&header).expect("a header encodes");
+    out.push(b'\n');
+    out.extend_from_slice(payload);
+    out
+}
+
+/// The payload of a checkpoint file's bytes, or why it cannot be trusted.
+fn decode(bytes: &[u8]) -> Result<&[u8], String> {
+    let nl = bytes.iter().position(|&b| b == b'\n');
+    let header: Option<Header> = nl.and_then(|i| serde_json::from_slice(&bytes[..i]).ok());
+    let (Some(nl), Some(h)) = (nl, header.filter(|h| h.format == FORMAT)) else {
+        return Err(
+            "it is not an fdem checkpoint (no valid header line; checkpoints written \
+                    before the header existed cannot be resumed either)"
+                .into(),
+        );
+    };
+    let here = env!("CARGO_PKG_VERSION");
+    if h.format_version != FORMAT_VERSION || h.fdem != here {
+        return Err(format!(
+            "it was written by fdem {} (checkpoint format {}); this is fdem {here} (format \
+             {FORMAT_VERSION}): rerun the case without --resume",
+            h.fdem, h.format_version
+        ));
+    }
+    let payload = &bytes[nl + 1..];
+    if payload.len() as u64 != h.bytes {
+        return Err(format!(
+            "it is truncated or extended: {} bytes of payload, the header says {}",
+            payload.len(),
+            h.bytes
+        ));
+    }
+    let sum = checksum(payload);
+    if sum != h.checksum {
+        return Err(format!(
+            "it is corrupted: checksum {sum}, the header says {}",
+            h.checksum
+        ));
+    }
+    Ok(payload)
+}
 
 /// The evolving part of the solver (the rest is rebuilt from the case).
 #[derive(Serialize, Deserialize)]
@@ -185,12 +272,7 @@ pub fn fingerprint(case: &Case) -> String {
             case.output.energy_every
         )
     );
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    checksum(text.as_bytes())
 }
 
 /// Writes checkpoints for the run driver; remembers the finished stages' summaries.
@@ -233,7 +315,7 @@ impl Saver for Writer {
         };
         let text = serde_json::to_vec(&cp)
             .map_err(|e| RunError::Other(format!("cannot encode the checkpoint: {e}")))?;
-        atomic::write(&self.path, &text)?;
+        atomic::write(&self.path, &encode(&text))?;
         Ok(())
     }
 }
@@ -249,7 +331,9 @@ pub fn read(case: &Case, dir: &Path) -> Result<Checkpoint, Failure> {
         .into()
     };
     let bytes = std::fs::read(&path).map_err(|e| bad(format!("--resume: no checkpoint to resume from ({e}); set output.checkpoint_every and run first")))?;
-    let cp: Checkpoint = serde_json::from_slice(&bytes)
+    let payload =
+        decode(&bytes).map_err(|e| bad(format!("--resume: refusing the checkpoint: {e}")))?;
+    let cp: Checkpoint = serde_json::from_slice(payload)
         .map_err(|e| bad(format!("--resume: the checkpoint cannot be read: {e}")))?;
     if cp.fingerprint != fingerprint(case) {
         return Err(bad(
@@ -298,5 +382,31 @@ pub fn restore(cp: Checkpoint, s: &mut Solver, records: &mut Records) -> Restore
         global_step: cp.global_step,
         stages_done: cp.stages_done,
         last_curve: cp.last_curve,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{decode, encode};
+
+    /// A payload round-trips; a changed byte, a cut, another version or no header are refused.
+    #[test]
+    fn header_guards_the_payload() {
+        let payload = br#"{"a":[1.5,2.25]}"#;
+        let file = encode(payload);
+        assert_eq!(decode(&file).unwrap(), payload);
+        let mut bad = file.clone();
+        let n = bad.len();
+        bad[n - 3] ^= 1;
+        assert!(decode(&bad).unwrap_err().contains("corrupted"));
+        assert!(decode(&file[..n - 1]).unwrap_err().contains("truncated"));
+        assert!(decode(payload)
+            .unwrap_err()
+            .contains("not an fdem checkpoint"));
+        let text = String::from_utf8(file).unwrap();
+        let other = text.replacen(env!("CARGO_PKG_VERSION"), "0.0.0-other", 1);
+        assert!(decode(other.as_bytes())
+            .unwrap_err()
+            .contains("fdem 0.0.0-other"));
     }
 }
