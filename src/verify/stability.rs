@@ -31,7 +31,9 @@ fn triangle(poly: &str, eta: f64) -> Solver {
 /// Whether `steps` steps at `f` × the critical step keep the kinetic energy bounded.
 fn stable(poly: &str, eta: f64, f: f64, steps: usize) -> bool {
     let mut s = triangle(poly, eta);
-    let dt = f * timestep::critical(&s).min();
+    // the element limit alone: a lone triangle is all surface, so the automatic step also
+    // combines the contact estimate into it (no contact acts here)
+    let dt = f * timestep::critical(&s).element;
     let set = settings(dt, [0.0, 0.0]);
     let e0 = energy::kinetic(&s);
     for _ in 0..steps {
