@@ -7,6 +7,7 @@ mod bad_input;
 mod compare;
 mod compress;
 mod ensemble;
+mod faults;
 mod fracture;
 mod fuzz;
 mod generate;
