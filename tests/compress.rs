@@ -143,6 +143,10 @@ fn assert_static_balance(d: &Dir) {
         c["box_width"].as_f64().unwrap(),
     );
     assert!(weight > 0.0 && width > 0.0);
+    assert_eq!(
+        s["warnings"], c["warnings"],
+        "the top level lists the stage's warnings"
+    );
     let text = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();

@@ -176,6 +176,12 @@ fn run_stages(
 /// The run's results from its last compress stage: modulus and K0 in the summary, and the
 /// stress–strain plot.
 fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
+    summary.warnings = writer
+        .stages_done
+        .iter()
+        .filter_map(|s| s.compress.as_ref())
+        .flat_map(|c| c.warnings.iter().cloned())
+        .collect();
     let Some(last) = writer
         .stages_done
         .iter()
