@@ -282,7 +282,12 @@ fn boundary_steiner_points_are_ordered_along_edges() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig {
+        // fixed seed, no regression files: the same cases on every run and in CI
+        rng_seed: proptest::test_runner::RngSeed::Fixed(64),
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(64)
+    })]
     #[test]
     fn random_convex_polygons(
         n in 5usize..=10,
@@ -304,7 +309,12 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig {
+        // fixed seed, no regression files: the same cases on every run and in CI
+        rng_seed: proptest::test_runner::RngSeed::Fixed(64),
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(64)
+    })]
     /// Random star-shaped (generally non-convex) polygons, sharp corners included.
     #[test]
     fn random_star_shaped_polygons(

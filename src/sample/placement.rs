@@ -300,7 +300,12 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        #![proptest_config(ProptestConfig {
+        // fixed seed, no regression files: the same cases on every run and in CI
+        rng_seed: proptest::test_runner::RngSeed::Fixed(64),
+        failure_persistence: None,
+        ..ProptestConfig::with_cases(64)
+    })]
         #[test]
         fn placed_circles_are_disjoint(
             seed in any::<u64>(),
