@@ -26,7 +26,7 @@ impl<T: Copy> PerKind<T> {
         match kind {
             StageKind::Settle { .. } => self.settle,
             StageKind::Relax { .. } => self.relax,
-            StageKind::Compress { .. } => self.compress,
+            StageKind::Compress { .. } | StageKind::Biaxial { .. } => self.compress,
             StageKind::Dynamic { .. } => self.dynamic,
         }
     }
@@ -36,7 +36,7 @@ impl<T: Copy> PerKind<T> {
     /// `settle A, relax B, compress C, dynamic D`, each value written by `f`.
     fn render(&self, f: impl Fn(T) -> String) -> String {
         format!(
-            "settle {}, relax {}, compress {}, dynamic {}",
+            "settle {}, relax {}, compress and biaxial {}, dynamic {}",
             f(self.settle),
             f(self.relax),
             f(self.compress),
@@ -176,6 +176,17 @@ pub const UNTIL_KINETIC_RATIO: f64 = 1e-4;
 pub const PLATEN_VELOCITY: f64 = 0.2;
 /// `stage.until_strain` of a compress stage.
 pub const UNTIL_STRAIN: f64 = 0.025;
+/// `stage.confining_stress` of a biaxial stage, Pa.
+pub const CONFINING_STRESS: f64 = 1e6;
+/// `motion.servo_max_velocity`: the speed cap of a servo wall, m/s.
+pub const SERVO_MAX_VELOCITY: f64 = 0.2;
+/// A biaxial stage's consolidation ends once every wall's stress is within this share of the
+/// confining stress for [`SERVO_HOLD_STEPS`] steps in a row.
+pub const SERVO_TOLERANCE: f64 = 0.005;
+/// See [`SERVO_TOLERANCE`].
+pub const SERVO_HOLD_STEPS: u64 = 200;
+/// The servo's relaxation factor α < 1 (`docs/theory.md` §9).
+pub const SERVO_RELAXATION: f64 = 0.5;
 /// `stage.record_every`, steps.
 pub const RECORD_EVERY: PerKind<u64> = PerKind {
     settle: 100,

@@ -130,6 +130,12 @@ pub enum Motion {
     Fixed,
     /// All nodes move with this velocity.
     Velocity(Vec2),
+    /// A kinematic wall moving normal to itself to hold `stress` (Pa, compression positive) on
+    /// the bodies it touches, at most `max_velocity` (m/s) fast (`docs/theory.md` §9).
+    Servo {
+        stress: f64,
+        max_velocity: f64,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -188,6 +194,13 @@ pub enum StageKind {
     Dynamic {
         duration: Option<f64>,
     },
+    /// The biaxial test: isotropic servo consolidation to `confining_stress`, then the top
+    /// platen at `platen_velocity` down while the side walls hold it, until `until_strain`.
+    Biaxial {
+        confining_stress: f64,
+        platen_velocity: f64,
+        until_strain: f64,
+    },
 }
 
 impl StageKind {
@@ -197,6 +210,7 @@ impl StageKind {
             StageKind::Relax { .. } => "relax",
             StageKind::Compress { .. } => "compress",
             StageKind::Dynamic { .. } => "dynamic",
+            StageKind::Biaxial { .. } => "biaxial",
         }
     }
 }

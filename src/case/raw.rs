@@ -136,6 +136,7 @@ pub struct RawStage {
     pub until_kinetic_ratio: Option<f64>,
     pub platen_velocity: Option<f64>,
     pub until_strain: Option<f64>,
+    pub confining_stress: Option<f64>,
     pub modulus_window: Option<toml::Value>,
     pub modulus_from: Option<String>,
     pub record_every: Option<u64>,

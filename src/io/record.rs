@@ -217,7 +217,13 @@ impl Records {
             atomic::write(&self.dir.join("bodies.csv"), self.bodies.as_bytes())?;
         }
         if !self.stress.is_empty() {
-            atomic::write(&self.dir.join("stress_strain.csv"), self.stress.as_bytes())?;
+            // the stage kind that wrote the rows names the file (its header tells which)
+            let file = if self.stress.starts_with(crate::protocol::biaxial::HEADER) {
+                "biaxial.csv"
+            } else {
+                "stress_strain.csv"
+            };
+            atomic::write(&self.dir.join(file), self.stress.as_bytes())?;
         }
         Ok(())
     }

@@ -112,6 +112,50 @@ pub struct StageSummary {
     pub settle: Option<SettleSummary>,
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub compress: Option<CompressSummary>,
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub biaxial: Option<BiaxialSummary>,
+    /// The servo walls at the stage's end: target and held stress (`docs/theory.md` §9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub servo: Option<Vec<ServoHeld>>,
+}
+
+/// One servo wall at the end of a stage.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ServoHeld {
+    pub body: String,
+    /// Pa, compression positive.
+    pub target_stress: f64,
+    pub held_stress: f64,
+}
+
+/// A biaxial stage's results (`docs/theory.md` §9): stresses in Pa and strains compression
+/// positive, angles in degrees; `None` where the shearing phase has no rows to read them from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BiaxialSummary {
+    pub confining_stress: f64,
+    /// Steps of the isotropic consolidation (`None`: it did not reach the tolerance).
+    pub consolidation_steps: Option<u64>,
+    pub peak_q: Option<f64>,
+    pub axial_strain_at_peak: Option<f64>,
+    /// asin((σ1 − σ3)/(σ1 + σ3)) at the peak of q.
+    pub phi_peak: Option<f64>,
+    /// The same at the last row.
+    pub phi_residual: Option<f64>,
+    /// asin(−dε_v/dγ) at the peak, γ = ε1 − ε3 (positive: dilation).
+    pub dilatancy_angle: Option<f64>,
+    /// Secant modulus at half the peak deviator (Pa).
+    pub e50: Option<f64>,
+    /// Least-squares dq/dε_a up to the peak: the plane-strain modulus E/(1 − ν²) (Pa).
+    pub plane_strain_modulus: Option<f64>,
+    /// Least-squares −dε_3/dε_a up to the peak: ν/(1 − ν) in plane strain.
+    pub lateral_strain_ratio: Option<f64>,
+    /// Young's modulus and Poisson's ratio of plane-strain Hooke's law fitted to the increments
+    /// of σ1, σ3, ε_a and ε_3 from the first row to the peak (exact for an elastic sample even
+    /// where the servo lets σ3 drift; `docs/theory.md` §9).
+    pub young: Option<f64>,
+    pub poisson: Option<f64>,
+    /// Largest |σ_side − σ3|/σ3 of the side walls over the shearing rows.
+    pub max_servo_error: Option<f64>,
 }
 
 /// A settle stage's packing.

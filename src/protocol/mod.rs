@@ -2,6 +2,8 @@
 //! [`stage::continue_stage`] under its kind's [`stage::Protocol`] (one file per kind), writing
 //! frames, CSV files, checkpoints and `summary.json` through [`crate::io`].
 
+pub mod biaxial;
+mod biaxial_summary;
 pub mod breakage;
 pub mod checkpoint;
 pub mod checks;
@@ -11,6 +13,7 @@ pub mod dynamic;
 pub mod modulus;
 pub mod progress;
 pub mod relax;
+pub mod servo;
 pub mod settle;
 pub mod stage;
 #[cfg(test)]

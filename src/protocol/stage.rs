@@ -10,7 +10,7 @@
 //! [`KindState::begin`].
 
 use super::checks::{self, Domain};
-use super::{compress, dynamic, relax, settle};
+use super::{biaxial, compress, dynamic, relax, servo, settle};
 use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
 use crate::error::Failure;
 use crate::io::record::Records;
@@ -137,6 +137,10 @@ pub struct Common {
     /// cycle that ended at the last step.
     pub window_ke: f64,
     pub cycle_peak: Option<f64>,
+    /// The servo-controlled walls of the current motions (`docs/theory.md` §9); their
+    /// velocities are set after every step.
+    #[serde(default)]
+    pub servo: Vec<servo::Wall>,
 }
 
 /// The kind's own part of a stage's state.
@@ -146,6 +150,7 @@ pub enum KindState {
     Relax(relax::Relax),
     Compress(compress::Compress),
     Dynamic(dynamic::Dynamic),
+    Biaxial(biaxial::Biaxial),
 }
 
 impl KindState {
@@ -160,6 +165,7 @@ impl KindState {
                 KindState::Compress(compress::begin(s, stage, &mut ctx.records, ctx.global_step))
             }
             StageKind::Dynamic { .. } => KindState::Dynamic(dynamic::Dynamic),
+            StageKind::Biaxial { .. } => KindState::Biaxial(biaxial::begin(s, &mut ctx.records)),
         }
     }
 
@@ -169,6 +175,7 @@ impl KindState {
             KindState::Relax(k) => k,
             KindState::Compress(k) => k,
             KindState::Dynamic(k) => k,
+            KindState::Biaxial(k) => k,
         }
     }
 }
@@ -205,6 +212,7 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
             StageKind::Settle { .. } | StageKind::Relax { .. } => Some(Motion::Fixed),
             StageKind::Compress { .. } => Some(compress::wall_motion(stage, &b.name)),
             StageKind::Dynamic { .. } => None,
+            StageKind::Biaxial { .. } => Some(biaxial::wall_motion(stage)),
         };
         if let Some(w) = wall {
             motion[i] = w;
@@ -284,6 +292,7 @@ pub fn begin_stage(
         resets: 0,
         window_ke: 0.0,
         cycle_peak: None,
+        servo: servo::walls(s),
     };
     let kind = KindState::begin(s, stage, ctx, &mut common);
     common.e_ref = checks::total_energy(s);
@@ -318,6 +327,7 @@ pub fn continue_stage(
     let (ended_by, set) = outcome?;
     let wall = st.common.wall_before + wall0.elapsed().as_secs_f64();
     let mut out = base_summary(s, stage, &st.common, &set, ended_by, wall, timers0);
+    out.servo = servo::held(s, &st.common.servo);
     let mut cx = StepCx {
         stage,
         ctx,
@@ -375,6 +385,7 @@ fn drive(
             let msg = format!("inverted element (J = {j:.3e})");
             return Err(checks::located(s, stage, msg, checks::where_tri(s, t)).into());
         }
+        servo::update(s, &st.common.servo, set.dt);
         let steps = st.common.steps;
         if stage.velocity_reset_every > 0 && steps.is_multiple_of(stage.velocity_reset_every) {
             s.reset_velocities();
@@ -517,5 +528,7 @@ fn base_summary(
         joints_broken: s.model.fracture.as_ref().map(|fr| fr.broken_count()),
         settle: None,
         compress: None,
+        biaxial: None,
+        servo: None,
     }
 }

@@ -342,7 +342,10 @@ impl Solver {
         for (b, mo) in motion.iter().enumerate() {
             let r = self.model.bodies[b].nodes.clone();
             match mo {
-                Motion::Fixed => self.model.v[r.start as usize..r.end as usize].fill([0.0, 0.0]),
+                // a servo wall starts at rest; the stage driver sets its speed after each step
+                Motion::Fixed | Motion::Servo { .. } => {
+                    self.model.v[r.start as usize..r.end as usize].fill([0.0, 0.0])
+                }
                 Motion::Velocity(v) => self.model.v[r.start as usize..r.end as usize].fill(*v),
                 Motion::Free => {}
             }

@@ -9,6 +9,7 @@ pub mod brazilian;
 mod contact;
 mod elastic;
 mod joint;
+mod servo;
 mod stability;
 mod waves;
 
@@ -94,6 +95,8 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(contact::penetration());
     rows.extend(joint::single_joint());
     rows.extend(brazilian::brazilian(quick));
+    rows.extend(servo::hold(quick));
+    rows.extend(servo::biaxial());
     rows
 }
 

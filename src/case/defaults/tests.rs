@@ -133,6 +133,7 @@ fn every_raw_key_is_in_the_table() {
                 "until_kinetic_ratio",
                 "platen_velocity",
                 "until_strain",
+                "confining_stress",
                 "modulus_window",
                 "modulus_from",
                 "record_every",

@@ -96,9 +96,10 @@ pub(super) fn material_index(c: &Check, key: &str, name: &str, materials: &[Mate
         })
 }
 
-/// A body's or a stage override's `motion`: `"free"`, `"fixed"` or `{ velocity = [vx, vy] }`.
+/// A body's or a stage override's `motion`: `"free"`, `"fixed"`, `{ velocity = [vx, vy] }` or
+/// `{ servo_stress = σ, servo_max_velocity = v }` (the speed cap optional).
 pub(super) fn motion(c: &Check, key: &str, v: &toml::Value) -> R<Motion> {
-    const ALLOWED: &str = "allowed: \"free\", \"fixed\" or { velocity = [vx, vy] }";
+    const ALLOWED: &str = "allowed: \"free\", \"fixed\", { velocity = [vx, vy] } or { servo_stress = σ (Pa), servo_max_velocity = v (m/s, optional) }";
     match v {
         toml::Value::String(s) if s == "free" => Ok(Motion::Free),
         toml::Value::String(s) if s == "fixed" => Ok(Motion::Fixed),
@@ -112,6 +113,44 @@ pub(super) fn motion(c: &Check, key: &str, v: &toml::Value) -> R<Motion> {
                 Some(Some(a)) => Ok(Motion::Velocity(c.pair(key, &a)?)),
                 _ => Err(c.err(key, format!("velocity must be [vx, vy] in m/s; {ALLOWED}"))),
             }
+        }
+        toml::Value::Table(t)
+            if t.contains_key("servo_stress")
+                && t.keys()
+                    .all(|k| k == "servo_stress" || k == "servo_max_velocity") =>
+        {
+            let num = |k: &str| -> R<Option<f64>> {
+                match t.get(k) {
+                    None => Ok(None),
+                    Some(x) => x
+                        .as_float()
+                        .or(x.as_integer().map(|i| i as f64))
+                        .map(Some)
+                        .ok_or_else(|| {
+                            c.err(
+                                &format!("{key}.{k}"),
+                                format!("must be a number; {ALLOWED}"),
+                            )
+                        }),
+                }
+            };
+            let stress = num("servo_stress")?.unwrap_or(0.0);
+            let stress = c.positive(
+                &format!("{key}.servo_stress"),
+                stress,
+                "servo stress (Pa, compression positive)",
+            )?;
+            let vmax =
+                num("servo_max_velocity")?.unwrap_or(crate::case::defaults::SERVO_MAX_VELOCITY);
+            let max_velocity = c.positive(
+                &format!("{key}.servo_max_velocity"),
+                vmax,
+                "servo speed cap (m/s)",
+            )?;
+            Ok(Motion::Servo {
+                stress,
+                max_velocity,
+            })
         }
         _ => Err(c.err(key, format!("unknown motion; {ALLOWED}"))),
     }

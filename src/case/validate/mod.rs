@@ -14,6 +14,7 @@ mod mesh;
 mod output;
 mod run;
 mod sample;
+mod servo;
 mod solver;
 mod stage;
 

@@ -5,9 +5,7 @@ use super::check::{motion, Check};
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::RawStage;
-use crate::case::{
-    ModulusFrom, ModulusWindow, Motion, SolverSpec, Stage, StageKind, TimeStep, WALLS,
-};
+use crate::case::{ModulusFrom, ModulusWindow, Motion, SolverSpec, Stage, StageKind, TimeStep};
 use std::collections::BTreeMap;
 
 /// The key paths of one stage: `stage.NAME.…` or `stage[i].…`.
@@ -39,7 +37,7 @@ pub(super) fn validate_stage(
     let kind_word = s.kind.clone().ok_or_else(|| {
         c.err(
             &keys.base,
-            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\"",
+            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\"",
         )
     })?;
     let name = s.name.clone().unwrap_or_else(|| kind_word.clone());
@@ -133,7 +131,15 @@ fn stage_kind(
         || s.until_strain.is_some()
         || s.modulus_window.is_some()
         || s.modulus_from.is_some();
+    if kind_word != "biaxial" {
+        only(
+            s.confining_stress.is_some(),
+            "confining_stress",
+            "biaxial stages",
+        )?;
+    }
     match kind_word {
+        "biaxial" => super::servo::biaxial(c, &k, s, bodies),
         "settle" => {
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(has_compress_key, compress_key, "compress stages")?;
@@ -172,14 +178,7 @@ fn stage_kind(
             only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(s.duration.is_some(), "duration", "dynamic stages")?;
-            let missing: Vec<&str> = WALLS
-                .iter()
-                .copied()
-                .filter(|w| !bodies.iter().any(|b| b == w))
-                .collect();
-            if !missing.is_empty() {
-                return Err(c.err(&k("kind"), format!("a compress stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))));
-            }
+            super::servo::require_walls(c, &k("kind"), "compress", bodies)?;
             let until_strain = c.range(
                 &k("until_strain"),
                 s.until_strain.unwrap_or(D::UNTIL_STRAIN),
@@ -214,7 +213,7 @@ fn stage_kind(
             }
             Ok(StageKind::Dynamic { duration })
         }
-        other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\""))),
+        other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\""))),
     }
 }
 

@@ -1,0 +1,82 @@
+//! The keys of the servo-controlled stages: `kind = "biaxial"` (`confining_stress`,
+//! `platen_velocity`, `until_strain`) and the four walls it needs.
+
+use super::check::Check;
+use super::R;
+use crate::case::defaults as D;
+use crate::case::raw::RawStage;
+use crate::case::{StageKind, WALLS};
+
+/// An error unless every wall `bottom`, `left`, `right`, `top` is a body of the case.
+pub(super) fn require_walls(c: &Check, key: &str, kind: &str, bodies: &[String]) -> R<()> {
+    let missing: Vec<&str> = WALLS
+        .iter()
+        .copied()
+        .filter(|w| !bodies.iter().any(|b| b == w))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(c.err(key, format!("a {kind} stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))))
+}
+
+/// The biaxial stage's own keys; `k` builds a key path of this stage.
+pub(super) fn biaxial(
+    c: &Check,
+    k: &dyn Fn(&str) -> String,
+    s: &RawStage,
+    bodies: &[String],
+) -> R<StageKind> {
+    let foreign = [
+        (
+            "inflation_steps",
+            s.inflation_steps.is_some(),
+            "settle stages",
+        ),
+        (
+            "until_max_overlap",
+            s.until_max_overlap.is_some(),
+            "settle stages",
+        ),
+        (
+            "until_kinetic_ratio",
+            s.until_kinetic_ratio.is_some(),
+            "relax stages",
+        ),
+        ("duration", s.duration.is_some(), "dynamic stages"),
+        (
+            "modulus_window",
+            s.modulus_window.is_some(),
+            "compress stages",
+        ),
+        ("modulus_from", s.modulus_from.is_some(), "compress stages"),
+    ];
+    if let Some((key, _, kinds)) = foreign.iter().find(|f| f.1) {
+        return Err(c.err(
+            &k(key),
+            format!("{key} is not a key of a biaxial stage (it belongs to {kinds})"),
+        ));
+    }
+    require_walls(c, &k("kind"), "biaxial", bodies)?;
+    Ok(StageKind::Biaxial {
+        confining_stress: c.positive(
+            &k("confining_stress"),
+            s.confining_stress.unwrap_or(D::CONFINING_STRESS),
+            "confining stress (Pa, compression positive)",
+        )?,
+        platen_velocity: c.positive(
+            &k("platen_velocity"),
+            s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
+            "platen velocity (m/s, downward)",
+        )?,
+        until_strain: c.range(
+            &k("until_strain"),
+            s.until_strain.unwrap_or(D::UNTIL_STRAIN),
+            0.0,
+            1.0,
+            false,
+            false,
+            "until_strain",
+        )?,
+    })
+}
