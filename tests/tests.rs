@@ -9,4 +9,5 @@ mod fracture;
 mod fuzz;
 mod generate;
 mod relax;
+mod servo;
 mod solver;
