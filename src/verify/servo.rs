@@ -135,6 +135,7 @@ mod tests {
     #[test]
     fn servo_holds_its_target_without_overshoot() {
         for r in hold(true) {
+            eprintln!("{r:?}");
             assert!(r.pass(), "{r:?}");
         }
     }
@@ -142,6 +143,7 @@ mod tests {
     #[test]
     fn biaxial_elastic_block_gives_e_and_nu() {
         for r in biaxial() {
+            eprintln!("{r:?}");
             assert!(r.pass(), "{r:?}");
         }
     }
