@@ -21,13 +21,18 @@ pub struct Wall {
     pub body: usize,
     /// Unit inward normal: the direction the wall moves to press harder.
     pub normal: [f64; 2],
-    /// Contact stiffness k_σ = 3 p_n (1/h_wall + 1/h_sample), Pa/m (`docs/theory.md` §9).
+    /// Contact stiffness of the wall in full contact, k_σ = 3 p_n (1/h_wall + 1/h_sample), Pa/m
+    /// (`docs/theory.md` §9).
     pub stiffness: f64,
+    /// The longest edge of the free bodies' triangles: the contact length one touching node
+    /// stands for, at most.
+    pub edge: f64,
 }
 
 /// The servo walls of the current motions, in body order.
 pub fn walls(s: &Solver) -> Vec<Wall> {
     let h_free = min_height(s, |b| !s.kinematic[b]);
+    let edge = longest_edge(s);
     (0..s.model.bodies.len())
         .filter(|&b| matches!(s.motion[b], Motion::Servo { .. }))
         .map(|b| {
@@ -43,6 +48,7 @@ pub fn walls(s: &Solver) -> Vec<Wall> {
                 body: b,
                 normal: normal(s, b),
                 stiffness: 3.0 * s.law.pn * (inv(h_wall) + inv(h_free)),
+                edge,
             }
         })
         .collect()
@@ -66,6 +72,48 @@ fn min_height(s: &Solver, keep: impl Fn(usize) -> bool) -> f64 {
         }
     }
     h
+}
+
+/// The longest edge of the free bodies' triangles.
+fn longest_edge(s: &Solver) -> f64 {
+    let m = &s.model;
+    let mut e = 0.0f64;
+    for (t, tri) in m.tri.iter().enumerate() {
+        if s.kinematic[m.tri_body[t] as usize] {
+            continue;
+        }
+        let [a, b, c] = tri.map(|n| m.x[n as usize]);
+        let edge = |p: [f64; 2], q: [f64; 2]| (q[0] - p[0]).hypot(q[1] - p[1]);
+        e = e.max(edge(a, b)).max(edge(b, c)).max(edge(c, a));
+    }
+    e
+}
+
+/// The wall's current contact stiffness (Pa/m): k_σ × the share of the span in contact, that
+/// share bounded above by (touching nodes, at least one) × the longest free edge / span, and
+/// by 1 (`docs/theory.md` §9.1). A free node touches when it lies beyond the wall's inner face,
+/// within the wall's extent along it.
+pub fn current_stiffness(s: &Solver, w: &Wall, span: f64) -> f64 {
+    let axis = usize::from(w.normal[1] != 0.0);
+    let sign = w.normal[axis];
+    let (lo, hi) = extent(s, w.body, axis);
+    let face = if sign > 0.0 { hi } else { lo };
+    let (a_lo, a_hi) = extent(s, w.body, 1 - axis);
+    let touching = s
+        .free_nodes
+        .iter()
+        .filter(|&&n| {
+            let x = s.model.x[n as usize];
+            (x[axis] - face) * sign < 0.0 && x[1 - axis] >= a_lo && x[1 - axis] <= a_hi
+        })
+        .count()
+        .max(1);
+    let share = if span > 0.0 {
+        (touching as f64 * w.edge / span).min(1.0)
+    } else {
+        1.0
+    };
+    w.stiffness * share
 }
 
 /// The inward normal of a wall: from its name for the container walls, else across its thinner
@@ -136,9 +184,10 @@ pub fn stress(s: &Solver, w: &Wall, forces: &[[f64; 2]]) -> f64 {
     -(f[0] * w.normal[0] + f[1] * w.normal[1]) / span(s, w)
 }
 
-/// The servo law (`docs/theory.md` §9): the wall's normal speed for a stress error, capped.
-pub fn speed(w: &Wall, target: f64, held: f64, max_velocity: f64, dt: f64) -> f64 {
-    let gain = SERVO_RELAXATION / (w.stiffness * dt);
+/// The servo law (`docs/theory.md` §9): the wall's normal speed for a stress error, capped,
+/// with the gain from the contact stiffness `k` (Pa/m).
+pub fn speed(k: f64, target: f64, held: f64, max_velocity: f64, dt: f64) -> f64 {
+    let gain = SERVO_RELAXATION / (k * dt);
     (gain * (target - held)).clamp(-max_velocity, max_velocity)
 }
 
@@ -156,7 +205,10 @@ pub fn update(s: &mut Solver, walls: &[Wall], dt: f64) {
         else {
             continue;
         };
-        let v = speed(w, target, stress(s, w, &forces), max_velocity, dt);
+        let span = span(s, w);
+        let held = -(forces[w.body][0] * w.normal[0] + forces[w.body][1] * w.normal[1]) / span;
+        let k = current_stiffness(s, w, span);
+        let v = speed(k, target, held, max_velocity, dt);
         let r = s.model.bodies[w.body].nodes.clone();
         s.model.v[r.start as usize..r.end as usize].fill([v * w.normal[0], v * w.normal[1]]);
     }
