@@ -10,6 +10,7 @@ mod contact;
 mod contact_step;
 mod elastic;
 mod joint;
+mod servo;
 mod stability;
 mod waves;
 
@@ -97,6 +98,8 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(contact::penetration());
     rows.extend(joint::single_joint());
     rows.extend(brazilian::brazilian(quick));
+    rows.extend(servo::hold(quick));
+    rows.extend(servo::biaxial());
     rows
 }
 
