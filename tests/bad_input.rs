@@ -490,3 +490,13 @@ fn wall_friction_plane_and_force_ratio_are_checked() {
         &["stage.load.until_force_ratio", "relax stages"],
     );
 }
+
+/// The tangential spring model is one of the two documented names.
+#[test]
+fn tangential_model_is_checked() {
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[contact]\ntangential_model = \"cundall\"\n"),
+        &[],
+        &["contact.tangential_model", "\"cundall\"", "\"y2d\""],
+    );
+}

@@ -97,8 +97,10 @@ pub struct ContactSpec {
     pub wall_friction_angle: f64,
     /// Pa
     pub normal_penalty: f64,
-    /// Pa
+    /// Pa (Pa/m² for the y2d model)
     pub tangential_penalty: f64,
+    /// how `tangential_penalty` becomes a spring (theory.md §2.4; default fdem's)
+    pub tangential_model: crate::contact::TangentialModel,
 }
 
 /// A size class: diameters in m, area fraction.

@@ -47,6 +47,7 @@ pub struct RawContact {
     pub wall_friction_angle: Option<f64>,
     pub normal_penalty: Option<f64>,
     pub tangential_penalty: Option<f64>,
+    pub tangential_model: Option<String>,
 }
 
 #[derive(Deserialize, Debug, Default)]

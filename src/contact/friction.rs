@@ -16,6 +16,10 @@
 //!    $dF_n/d\delta = 3p_n\ell/h_k$; replacing $p_n$ by $p_t$ and the depth by the slip gives
 //!    $k_t$. Like the normal stiffness it scales with the contact length and the inverse element
 //!    size, so the contact time step $h\sqrt{\rho/p}$ covers it for $p_t \le p_n$;
+//!
+//!    With [`TangentialModel::Y2d`] the spring is instead $k_t = p_tL^2$ ($L$ the whole contactor
+//!    edge, $p_t$ in Pa/m²), the stiffness Y2D / Y-Geo give their slip (theory.md §2.4); the
+//!    rest of the kernel is the same;
 //! 3. trial force $F_t = -k_ts$ along $\hat e$ on the contactor; if $|F_t| > \mu F_n$ it is capped
 //!    to $\mu F_n$ and $s = F_t/(-k_t)$ (return mapping), dissipating $\mu F_n|\Delta s_\text{plastic}|$;
 //! 4. the force acts at the midpoint: contactor nodes $A$, $B$ get shares $(1-s_m, s_m)$, target
@@ -29,7 +33,7 @@
 //! bookkeeping residuals of this history model.
 
 use super::potential::{depth_of, edge_lengths, normal_both, EdgeHit, PairGeom, Tri};
-use super::{ContactLaw, PairOutcome};
+use super::{ContactLaw, PairOutcome, TangentialModel};
 use crate::geom::{dot, Vec2};
 
 /// Result of the Coulomb return mapping for one slip history.
@@ -127,8 +131,12 @@ pub(crate) fn friction_ordering(
                 k = q;
             }
         }
-        // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
-        let kt = 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2;
+        let kt = match law.model {
+            // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
+            TangentialModel::Fdem => 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2,
+            // k_t = p_t L², the whole contactor edge (theory.md §2.4)
+            TangentialModel::Y2d => law.pt * l * l,
+        };
         let r = coulomb(s, kt, law.mu * f_n);
         slip[i] = r.slip;
         out.dissipated += r.dissipated;

@@ -13,6 +13,7 @@ fn law() -> ContactLaw {
         pn: PN,
         pt: 0.5 * PN,
         mu: 0.6,
+        model: TangentialModel::Fdem,
     }
 }
 
@@ -349,6 +350,7 @@ fn force_on_contactor(body: &[[Vec2; 3]; 2], masks: [u8; 2], c: &[Vec2; 3]) -> V
         pn: PN,
         pt: 0.0,
         mu: 0.0,
+        model: TangentialModel::Fdem,
     };
     let mut f = [0.0, 0.0];
     for (t, m) in body.iter().zip(masks) {

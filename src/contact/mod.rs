@@ -25,13 +25,25 @@ pub use friction::pair_forces;
 pub use masked::{normal_forces_masked, pair_energy_masked, pair_forces_masked};
 pub use potential::{normal_forces, pair_energy};
 
-/// Contact law of one pair: normal penalty `pn` (Pa), tangential penalty `pt` (Pa) and Coulomb
-/// friction coefficient `mu` (–).
+/// How the tangential penalty `pt` becomes a spring (theory.md §2.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TangentialModel {
+    /// fdem: $k_t = 3p_t\ell/h_t$, `pt` in Pa (the default).
+    #[default]
+    Fdem,
+    /// Y2D / Y-Geo: $k_t = p_tL^2$, $L$ the contactor edge's length, `pt` in Pa/m².
+    Y2d,
+}
+
+/// Contact law of one pair: normal penalty `pn` (Pa), tangential penalty `pt` (Pa, or Pa/m² for
+/// [`TangentialModel::Y2d`]), Coulomb friction coefficient `mu` (–) and the tangential spring's
+/// `model`.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactLaw {
     pub pn: f64,
     pub pt: f64,
     pub mu: f64,
+    pub model: TangentialModel,
 }
 
 /// What one call of [`pair_forces`] did.

@@ -275,6 +275,7 @@ fn forces_and_moments_balance() {
         pn: PN,
         pt: 0.5 * PN,
         mu: 0.6,
+        model: TangentialModel::Fdem,
     };
     for (a, b) in pairs() {
         for friction in [false, true] {
@@ -363,6 +364,7 @@ fn outcome_potential_equals_pair_energy() {
         pn: PN,
         pt: PN,
         mu: 0.5,
+        model: TangentialModel::Fdem,
     };
     for (a, b) in pairs() {
         let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
@@ -388,6 +390,7 @@ fn collinear_edges_are_counted_once() {
         pn: PN,
         pt: 0.0,
         mu: 0.0,
+        model: TangentialModel::Fdem,
     };
     let o = pair_forces(&a, &z, &b, &z, &law, 1e-5, &mut [0.0; 6], &mut fa, &mut fb);
     let e = pair_energy(&a, &b, PN);
@@ -409,6 +412,7 @@ fn separated_pairs_give_exactly_zero() {
         pn: PN,
         pt: PN,
         mu: 0.5,
+        model: TangentialModel::Fdem,
     };
     let a = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
     let z = [[0.0; 2]; 3];
@@ -448,6 +452,7 @@ fn depth_is_deepest_vertex_distance() {
         pn: PN,
         pt: PN,
         mu: 0.5,
+        model: TangentialModel::Fdem,
     };
     let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
     let o = pair_forces(&a, &z, &b, &z, &law, 1e-5, &mut [0.0; 6], &mut fa, &mut fb);
@@ -462,6 +467,7 @@ fn swapping_a_and_b_swaps_the_forces() {
         pn: PN,
         pt: 0.3 * PN,
         mu: 0.4,
+        model: TangentialModel::Fdem,
     };
     for (a, b) in pairs() {
         let va = [0, 1, 2].map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]);
@@ -556,6 +562,7 @@ fn friction_sticks_then_slides_and_resets() {
         pn: PN,
         pt: 0.5 * PN,
         mu: 0.5,
+        model: TangentialModel::Fdem,
     };
     let (v, dt) = (1.0, 1e-5);
     let va = [[v, 0.0]; 3];

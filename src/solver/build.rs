@@ -12,6 +12,7 @@ pub fn contact_law(case: &Case) -> ContactLaw {
         pn: case.contact.normal_penalty,
         pt: case.contact.tangential_penalty,
         mu: case.contact.friction_angle.tan(),
+        model: case.contact.tangential_model,
     }
 }
 

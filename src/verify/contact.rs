@@ -1,5 +1,5 @@
 //! Contact problems: block on an incline (problem 8), head-on collision (problem 9), penetration
-//! under pressure (problem 10).
+//! under pressure (problem 10), and the tangential stiffness below the Coulomb cap (theory §2.4).
 
 use super::elastic::row;
 use super::{auto_dt, settings, setup, Row};
@@ -215,4 +215,95 @@ pub fn penetration() -> Vec<Row> {
     );
     r.seconds = t0.elapsed().as_secs_f64();
     vec![r]
+}
+
+/// Mean x and y displacement of the block's bottom nodes (reference y = 0).
+fn bottom_displacement(s: &Solver) -> [f64; 2] {
+    let bottom: Vec<usize> = s.model.bodies[0]
+        .nodes
+        .clone()
+        .map(|n| n as usize)
+        .filter(|&n| s.model.x_ref[n][1].abs() < 1e-12)
+        .collect();
+    let n = bottom.len() as f64;
+    let mean = |c: usize| {
+        bottom
+            .iter()
+            .map(|&i| s.model.x[i][c] - s.model.x_ref[i][c])
+            .sum::<f64>()
+            / n
+    };
+    [mean(0), mean(1)]
+}
+
+/// Brings the model to rest under Cundall's local damping α = 0.7 (theory §5.3). Not velocity
+/// resets: the slip integrates the velocity that moved the nodes in the step before, so a reset
+/// after a step drops that step's motion from the slip (theory §2.4).
+fn relax(s: &mut Solver, dt: f64, gravity: [f64; 2], steps: usize) {
+    let mut set = settings(dt, gravity);
+    set.local_damping = 0.7;
+    for _ in 0..steps {
+        s.step(&set);
+    }
+}
+
+/// The tangential spring below the Coulomb cap (theory §2.4). The block and floor of
+/// [`penetration`] (0.1 × 0.05 m each, two triangles, σ = 1 MPa by the block's weight, μ =
+/// tan 30°) are brought to rest; then a tangential body force F_t = 0.1 μF_n is added and the
+/// block relaxed again. Both orderings carry a spring along the whole bottom edge L, so the
+/// measured F_t / Δu of the bottom nodes must equal the closed form
+/// `fdem`: K = 3p_tL(1/H_b + 1/H_f) (p_t = 10 GPa), `y2d`: K = 2p_tL² (p_t = 6e12 Pa/m², the same
+/// K = 1.2e11 N/m per m). Tolerance 1e-4: the slip integrates exactly the velocities that move
+/// the nodes, so it equals their mean displacement; what remains is the springs of the corner
+/// edges that dip into the other body (ℓ ≈ δ = 4e-7 m, about 2e-6 of K each with fdem's law,
+/// their μF_n ∝ p_nδ²/h about 1e-5 of F_t with y2d's), the edge rotation under the load and the
+/// relaxation residual (measured: 3.6e-5 fdem, 2.9e-6 y2d). A missing ordering (factor 2), the
+/// other model's law (factor 600) or a slip that lags the displacement all fail it.
+pub fn tangential_stiffness() -> Vec<Row> {
+    let (rho, hb, hf, len, pn, sigma) = (2180.0, 0.05, 0.05, 0.1, 20e9, 1e6);
+    let phi = 30f64.to_radians();
+    let models = [
+        ("fdem", 10e9, 3.0 * 10e9 * len * (1.0 / hb + 1.0 / hf)),
+        ("y2d", 6e12, 2.0 * 6e12 * len * len),
+    ];
+    let mut rows = Vec::new();
+    for (model, pt, expected) in models {
+        let t0 = Instant::now();
+        let text = format!(
+            "[materials.rock]\ndensity = {rho}\ndamping = 0.0\n[contact]\nfriction_angle = 30.0\n\
+             normal_penalty = {pn:e}\ntangential_penalty = {pt:e}\ntangential_model = \"{model}\"\n\
+             [[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [{len}, 0.0], [{len}, {hb}], [0.0, {hb}]]\nelement_size = 1.0\n\
+             [[body]]\nname = \"floor\"\npolygon = [[0.0, -{hf}], [{len}, -{hf}], [{len}, 0.0], [0.0, 0.0]]\nmotion = \"fixed\"\nelement_size = 1.0\n"
+        );
+        let (_case, mut s) = setup(&text);
+        let g = sigma / (rho * hb);
+        let dt = auto_dt(&s, 0.2);
+        relax(&mut s, dt, [0.0, -g], 20000);
+        let u0 = bottom_displacement(&s)[0];
+        // F_n = σL = m g; the tangential load is a tenth of the cap μF_n
+        let mass = s.model.bodies[0].mass;
+        let gx = 0.1 * phi.tan() * g;
+        relax(&mut s, dt, [gx, -g], 20000);
+        let du = bottom_displacement(&s)[0] - u0;
+        let mut r = row(
+            "tangential stiffness",
+            &format!("F_t/u (N/m2), model {model}"),
+            expected,
+            mass * gx / du,
+            1e-4,
+        );
+        r.seconds = t0.elapsed().as_secs_f64();
+        rows.push(r);
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn tangential_stiffness_is_the_closed_form_of_both_models() {
+        for r in super::tangential_stiffness() {
+            assert!(r.pass(), "{r:?}");
+        }
+    }
 }

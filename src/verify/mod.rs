@@ -93,6 +93,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(contact::incline(quick));
     rows.extend(contact::collision(quick));
     rows.extend(contact::penetration());
+    rows.extend(contact::tangential_stiffness());
     rows.extend(joint::single_joint());
     rows.extend(brazilian::brazilian(quick));
     rows

@@ -75,6 +75,7 @@ fn every_raw_key_is_in_the_table() {
                 "wall_friction_angle",
                 "normal_penalty",
                 "tangential_penalty",
+                "tangential_model",
             ],
         ),
         (

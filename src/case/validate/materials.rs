@@ -5,6 +5,7 @@ use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::{RawContact, RawMaterial};
 use crate::case::{ContactSpec, Material, Plane};
+use crate::contact::TangentialModel;
 use std::collections::BTreeMap;
 
 /// Materials in name order (the map's order).
@@ -76,5 +77,15 @@ pub(super) fn validate_contact(c: &Check, rc: RawContact) -> R<ContactSpec> {
             rc.tangential_penalty.unwrap_or(D::TANGENTIAL_PENALTY),
             "tangential penalty",
         )?,
+        tangential_model: match rc.tangential_model.as_deref() {
+            None | Some("fdem") => TangentialModel::Fdem,
+            Some("y2d") => TangentialModel::Y2d,
+            Some(other) => {
+                return Err(c.err(
+                    "contact.tangential_model",
+                    format!("unknown tangential model \"{other}\"; allowed: \"fdem\" (k_t = 3 p_t l / h_t, the default), \"y2d\" (k_t = p_t L^2, Y2D / Y-Geo)"),
+                ))
+            }
+        },
     })
 }
