@@ -35,8 +35,8 @@ fn fit_acceleration(samples: &[(f64, f64)]) -> f64 {
 /// A 50 mm block on a fixed floor with gravity tilted by θ (the same as a slope at θ). Sliding:
 /// a = g(sin θ − μ cos θ) (θ = 30°, μ = 0.3: 2.356 m/s²), tolerance 2 % (the block's normal
 /// oscillation after landing and the tangential spring's elastic stage bias the fit slightly).
-/// Sticking (θ = 30°, μ = 1): a/g = 0 within 1e-3. The energy balance (kinetic + strain + contact
-/// + dissipated − work) stays within 1 % of the work done by gravity. Wall friction: with the
+/// Sticking (θ = 30°, μ = 1): a/g = 0 within 1e-3. The energy balance (kinetic + strain +
+/// contact + dissipated − work) stays within 1 % of the work done by gravity. Wall friction: with the
 /// particles' μ = 1 (they would stick) and `wall_friction_angle` giving μ_w = 0.3 on the fixed
 /// floor, the block slides at g(sin θ − μ_w cos θ), tolerance 2 %.
 pub fn incline(quick: bool) -> Vec<Row> {
