@@ -192,3 +192,42 @@ pub fn pair_forces(
     out.depth = depth_of(&g.lab, &g.tb, &len_b).max(depth_of(&g.lba, &g.ta, &len_a));
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A contactor whose bottom edge (L = 0.1 m, slip s on it, nothing moving) dips δ into a
+    /// large target over its whole length or over its last 70 %: the stored ½k_ts² is
+    /// ½·3p_tℓ/h_t·s² (fdem, ∝ ℓ) or ½p_tL²s² (y2d, the whole edge whatever ℓ).
+    #[test]
+    fn the_two_springs_scale_as_documented() {
+        let (len, depth, height, s) = (0.1, 1e-4, 1.0, 1e-6);
+        let a = [[0.0, -depth], [len, -depth], [0.5 * len, 0.05]];
+        let v = [[0.0; 2]; 3];
+        for (model, pt) in [(TangentialModel::Fdem, 1e10), (TangentialModel::Y2d, 1e12)] {
+            let law = ContactLaw {
+                pn: 2e10,
+                pt,
+                mu: 1e9,
+                model,
+            };
+            for x1 in [-0.5, 0.03] {
+                let b = [[x1, -height], [1.0, 0.0], [x1, 0.0]];
+                let mut slip = [s, 0.0, 0.0, 0.0, 0.0, 0.0];
+                let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
+                let o = pair_forces(&a, &v, &b, &v, &law, 1e-4, &mut slip, &mut fa, &mut fb);
+                let kt = match model {
+                    TangentialModel::Fdem => 3.0 * pt * (len - x1.max(0.0)) / height,
+                    TangentialModel::Y2d => pt * len * len,
+                };
+                let expected = 0.5 * kt * s * s;
+                assert!(
+                    (o.tangential_energy - expected).abs() < 1e-9 * expected,
+                    "{model:?}, x1 = {x1}: {} vs {expected}",
+                    o.tangential_energy
+                );
+            }
+        }
+    }
+}
