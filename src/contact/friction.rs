@@ -16,6 +16,10 @@
 //!    $dF_n/d\delta = 3p_n\ell/h_k$; replacing $p_n$ by $p_t$ and the depth by the slip gives
 //!    $k_t$. Like the normal stiffness it scales with the contact length and the inverse element
 //!    size, so the contact time step $h\sqrt{\rho/p}$ covers it for $p_t \le p_n$;
+//!
+//!    With [`TangentialModel::Y2d`] the spring is instead $k_t = p_tL^2$ ($L$ the whole contactor
+//!    edge, $p_t$ in Pa/m²), the stiffness Y2D / Y-Geo give their slip (theory.md §2.4); the
+//!    rest of the kernel is the same;
 //! 3. trial force $F_t = -k_ts$ along $\hat e$ on the contactor; if $|F_t| > \mu F_n$ it is capped
 //!    to $\mu F_n$ and $s = F_t/(-k_t)$ (return mapping), dissipating $\mu F_n|\Delta s_\text{plastic}|$;
 //! 4. the force acts at the midpoint: contactor nodes $A$, $B$ get shares $(1-s_m, s_m)$, target
@@ -29,7 +33,7 @@
 //! bookkeeping residuals of this history model.
 
 use super::potential::{depth_of, edge_lengths, normal_both, EdgeHit, PairGeom, Tri};
-use super::{ContactLaw, PairOutcome};
+use super::{ContactLaw, PairOutcome, TangentialModel};
 use crate::geom::{dot, Vec2};
 
 /// Result of the Coulomb return mapping for one slip history.
@@ -127,8 +131,12 @@ pub(crate) fn friction_ordering(
                 k = q;
             }
         }
-        // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
-        let kt = 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2;
+        let kt = match law.model {
+            // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
+            TangentialModel::Fdem => 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2,
+            // k_t = p_t L², the whole contactor edge (theory.md §2.4)
+            TangentialModel::Y2d => law.pt * l * l,
+        };
         let r = coulomb(s, kt, law.mu * f_n);
         slip[i] = r.slip;
         out.dissipated += r.dissipated;
@@ -183,4 +191,43 @@ pub fn pair_forces(
     );
     out.depth = depth_of(&g.lab, &g.tb, &len_b).max(depth_of(&g.lba, &g.ta, &len_a));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A contactor whose bottom edge (L = 0.1 m, slip s on it, nothing moving) dips δ into a
+    /// large target over its whole length or over its last 70 %: the stored ½k_ts² is
+    /// ½·3p_tℓ/h_t·s² (fdem, ∝ ℓ) or ½p_tL²s² (y2d, the whole edge whatever ℓ).
+    #[test]
+    fn the_two_springs_scale_as_documented() {
+        let (len, depth, height, s) = (0.1, 1e-4, 1.0, 1e-6);
+        let a = [[0.0, -depth], [len, -depth], [0.5 * len, 0.05]];
+        let v = [[0.0; 2]; 3];
+        for (model, pt) in [(TangentialModel::Fdem, 1e10), (TangentialModel::Y2d, 1e12)] {
+            let law = ContactLaw {
+                pn: 2e10,
+                pt,
+                mu: 1e9,
+                model,
+            };
+            for x1 in [-0.5, 0.03] {
+                let b = [[x1, -height], [1.0, 0.0], [x1, 0.0]];
+                let mut slip = [s, 0.0, 0.0, 0.0, 0.0, 0.0];
+                let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
+                let o = pair_forces(&a, &v, &b, &v, &law, 1e-4, &mut slip, &mut fa, &mut fb);
+                let kt = match model {
+                    TangentialModel::Fdem => 3.0 * pt * (len - x1.max(0.0)) / height,
+                    TangentialModel::Y2d => pt * len * len,
+                };
+                let expected = 0.5 * kt * s * s;
+                assert!(
+                    (o.tangential_energy - expected).abs() < 1e-9 * expected,
+                    "{model:?}, x1 = {x1}: {} vs {expected}",
+                    o.tangential_energy
+                );
+            }
+        }
+    }
 }
