@@ -6,7 +6,7 @@
 #   examples/quasi_static.sh CASE.toml STAGE_NAME V [OUT_DIR]
 #
 # A granular packing under load is chaotic: a change of the platen speed by one part in a million
-# moves the modulus of a single run by several per cent (README, quasi-static check). Two kinds of
+# moves the modulus of a single run by several per cent (`docs/validation/quasi_static.md`). Two kinds of
 # ensemble sample that scatter:
 #   REPLICAS=N  N replicas per speed of the same packing, replica k at speed x (1 + k 1e-6) (a
 #               change far below any rate effect, which only samples the chaos of one packing);

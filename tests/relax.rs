@@ -1,4 +1,4 @@
-//! The relax stage's kinetic damping (dynamic relaxation, theory.md §5.4) against statics.
+//! The relax stage's kinetic damping (dynamic relaxation, docs/theory.md §5.4) against statics.
 
 use crate::util::{stderr, Dir};
 

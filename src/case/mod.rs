@@ -99,7 +99,7 @@ pub struct ContactSpec {
     pub normal_penalty: f64,
     /// Pa (Pa/m² for the y2d model)
     pub tangential_penalty: f64,
-    /// how `tangential_penalty` becomes a spring (theory.md §2.4; default fdem's)
+    /// how `tangential_penalty` becomes a spring (docs/theory.md §2.4; default fdem's)
     pub tangential_model: crate::contact::TangentialModel,
 }
 
@@ -238,14 +238,14 @@ pub struct Stage {
     pub kind: StageKind,
     pub gravity: Vec2,
     pub velocity_reset_every: u64,
-    /// Kinetic damping (dynamic relaxation, theory.md §5.4): all velocities are zeroed whenever
+    /// Kinetic damping (dynamic relaxation, docs/theory.md §5.4): all velocities are zeroed whenever
     /// the total kinetic energy passes a peak. Settle and relax stages only.
     pub kinetic_damping: bool,
     /// Local non-viscous damping α in [0, 1) (Cundall's, as in PFC) for quasi-static stages.
     pub local_damping: f64,
     /// Inertial mass scaling κ ≥ 1: masses × κ and viscosity × √κ (damping ratios
     /// kept), gravity keeps the true weight, the time step grows by √κ: the true-mass stage at a
-    /// √κ faster loading. For quasi-static stages only; check its effect (README).
+    /// √κ faster loading. For quasi-static stages only; check its effect (`docs/validation/quasi_static.md`).
     pub mass_scaling: f64,
     /// Selective mass scaling q in [0, 0.5] (0 = none): the time step is set by the triangle at quantile q of the triangles' limits,
     /// and those below it get just the extra density that makes them stable at it (weights stay

@@ -11,7 +11,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Triangle-steps per second assumed by `fdem check` for its run-time estimate (one core; see the
-/// README's benchmark).
+/// `docs/benchmarks.md`).
 pub const ASSUMED_TRIANGLE_STEPS_PER_SECOND: f64 = 1.5e7;
 
 pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {

@@ -1,5 +1,5 @@
 //! Contact detection: a uniform grid over the surface triangles' boxes, O(N) like NBS
-//! (theory §3), robust to mixed sizes (a large wall triangle simply covers several cells).
+//! (docs/theory.md §3), robust to mixed sizes (a large wall triangle simply covers several cells).
 //!
 //! Each surface triangle's bounding box, grown by half the buffer on every side, is binned into
 //! every cell it covers (counting sort by cell id). Two boxes that overlap share at least one

@@ -1,4 +1,4 @@
-//! Coulomb friction with a tangential penalty (theory.md §2.4, with consistent units) and the
+//! Coulomb friction with a tangential penalty (docs/theory.md §2.4, with consistent units) and the
 //! complete per-pair contact kernel [`pair_forces`].
 //!
 //! Per ordering and per contactor edge a slip history $s$ (m) is kept. In each call, for an edge
@@ -18,7 +18,7 @@
 //!    size, so the contact time step $h\sqrt{\rho/p}$ covers it for $p_t \le p_n$;
 //!
 //!    With [`TangentialModel::Y2d`] the spring is instead $k_t = p_tL^2$ ($L$ the whole contactor
-//!    edge, $p_t$ in Pa/m²), the stiffness Y2D / Y-Geo give their slip (theory.md §2.4); the
+//!    edge, $p_t$ in Pa/m²), the stiffness Y2D / Y-Geo give their slip (docs/theory.md §2.4); the
 //!    rest of the kernel is the same;
 //! 3. trial force $F_t = -k_ts$ along $\hat e$ on the contactor; if $|F_t| > \mu F_n$ it is capped
 //!    to $\mu F_n$ and $s = F_t/(-k_t)$ (return mapping), dissipating $\mu F_n|\Delta s_\text{plastic}|$;
@@ -134,7 +134,7 @@ pub(crate) fn friction_ordering(
         let kt = match law.model {
             // k_t = 3 p_t ℓ / h_t with h_t = 2A_t / L_k
             TangentialModel::Fdem => 3.0 * law.pt * h.len() * l * len_t[k] * t.inv_a2,
-            // k_t = p_t L², the whole contactor edge (theory.md §2.4)
+            // k_t = p_t L², the whole contactor edge (docs/theory.md §2.4)
             TangentialModel::Y2d => law.pt * l * l,
         };
         let r = coulomb(s, kt, law.mu * f_n);

@@ -1,9 +1,9 @@
-//! Potential-based contact between triangles (Munjiza & Andrews 2000; theory.md §2).
+//! Potential-based contact between triangles (Munjiza & Andrews 2000; docs/theory.md §2).
 //!
 //! * [`potential`]: the triangle potential $\varphi = 3\min_k\lambda_k$, the exact boundary
 //!   integral of the normal contact force, and the contact energy [`pair_energy`].
 //! * [`friction`]: Coulomb friction with a tangential penalty and a slip history per contactor
-//!   edge (theory.md §2.4), and the full per-pair kernel [`pair_forces`].
+//!   edge (docs/theory.md §2.4), and the full per-pair kernel [`pair_forces`].
 //! * [`masked`]: the surface-aware potential $\varphi = 3\min_{k\in\text{boundary}}\lambda_k$ that
 //!   vanishes only on a triangle's boundary edges (no force valley at inner edges), with
 //!   [`pair_forces_masked`], [`normal_forces_masked`], [`pair_energy_masked`].
@@ -25,7 +25,7 @@ pub use friction::pair_forces;
 pub use masked::{normal_forces_masked, pair_energy_masked, pair_forces_masked};
 pub use potential::{normal_forces, pair_energy};
 
-/// How the tangential penalty `pt` becomes a spring (theory.md §2.4).
+/// How the tangential penalty `pt` becomes a spring (docs/theory.md §2.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum TangentialModel {
     /// fdem: $k_t = 3p_t\ell/h_t$, `pt` in Pa (the default).

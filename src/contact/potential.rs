@@ -1,4 +1,4 @@
-//! Normal contact force from the triangle potential (theory.md §2.1–2.3).
+//! Normal contact force from the triangle potential (docs/theory.md §2.1–2.3).
 //!
 //! # Potential
 //! Each triangle carries $\varphi = 3\min(\lambda_0, \lambda_1, \lambda_2)$ ($\lambda_k$ its
@@ -9,7 +9,7 @@
 //!
 //! # One ordering: contactor $C$, target $T$, energy $E_t = p_n\int_{C\cap T}\varphi_t\,dA$
 //! *Contactor nodes.* Moving $C$ only moves $\Omega$'s boundary along $\partial C$, so
-//! $f_{c_j} = -p_n\int_{\partial C\cap T}N_j\,\varphi_t\,n_c\,d\Gamma$ (theory.md §2.1: the area
+//! $f_{c_j} = -p_n\int_{\partial C\cap T}N_j\,\varphi_t\,n_c\,d\Gamma$ (docs/theory.md §2.1: the area
 //! integral turned into a boundary integral). On contactor edge $A\to B$ (length $L$, parameter
 //! $0 \le s \le 1$) the target barycentrics are affine, $\lambda_k(s) = (1-s)\lambda_k(A) + s\lambda_k(B)$.
 //! The edge is clipped to $[s_0, s_1]$ where all $\lambda_k\ge 0$; between the breakpoints where
@@ -20,7 +20,7 @@
 //! *Target nodes.* The reaction of each nodal share is applied to the target with the barycentric
 //! weights $\lambda_k$ of the point where it acts (contactor node $A$ or $B$; $\lambda$ affine, so
 //! this is the exact distribution of the edge load $\int\lambda_k\varphi_t n_c\,d\Gamma$; $\lambda$
-//! may be negative there). That alone is what Y2D does (theory.md §2.3 step 7), but it is **not**
+//! may be negative there). That alone is what Y2D does (docs/theory.md §2.3 step 7), but it is **not**
 //! $-\partial E_t/\partial x_t$: moving target node $k$ changes $\varphi_t$ at a fixed point by
 //! $-\lambda_k\nabla\varphi_t\cdot\delta$, so the exact force is
 //! $f_{t_k} = p_n\int_\Omega\lambda_k\nabla\varphi_t\,dA$, while by the divergence theorem the
@@ -115,7 +115,7 @@ impl EdgeHit {
 }
 
 /// Clip the edge with endpoint barycentrics `la`, `lb` to the target and integrate
-/// $\varphi_t = 3\min_k\lambda_k$ exactly (theory.md §2.3 steps 3–5).
+/// $\varphi_t = 3\min_k\lambda_k$ exactly (docs/theory.md §2.3 steps 3–5).
 #[inline(always)]
 pub(crate) fn clip_integrate(la: &[f64; 3], lb: &[f64; 3]) -> EdgeHit {
     clip_integrate_lines(la, lb, la, lb)

@@ -1,21 +1,21 @@
-//! The finite-strain constant-strain triangle (theory.md §1).
+//! The finite-strain constant-strain triangle (docs/theory.md §1).
 //!
 //! Nodes 0, 1, 2 counter-clockwise. With edge matrices whose **columns** are edge vectors from
 //! node 0 — initial $\hat X = [X_1-X_0,\ X_2-X_0]$, current $\hat x = [x_1-x_0,\ x_2-x_0]$,
-//! velocity $\hat v = [v_1-v_0,\ v_2-v_0]$ — (theory.md §1.1):
+//! velocity $\hat v = [v_1-v_0,\ v_2-v_0]$ — (docs/theory.md §1.1):
 //!
 //! * deformation gradient $F = \hat x \hat X^{-1}$, $J = \det F$ (current / initial area),
 //! * left Cauchy–Green tensor $B = F F^\mathsf{T}$,
 //! * velocity gradient $L = \hat v\,\hat x^{-1}$, rate of deformation $D = \tfrac12(L + L^\mathsf{T})$.
 //!
-//! Cauchy stress (theory.md §1.2(a), tension positive)
+//! Cauchy stress (docs/theory.md §1.2(a), tension positive)
 //! $$\sigma = \frac{\mu}{J}(B - I) + \tfrac12\lambda\Big(J - \frac1J\Big) I + \eta D ,$$
 //! whose elastic part derives from the compressible neo-Hookean potential (per unit initial area)
 //! $$\psi = \frac\mu2(\operatorname{tr}B - 2 - 2\ln J) + \frac\lambda4(J^2 - 1 - 2\ln J):$$
 //! the Kirchhoff stress is $\tau = 2B\,\partial\psi/\partial B = \mu(B-I) + \tfrac12\lambda(J^2-1)I$
 //! and $\sigma = \tau/J$. Rigid rotations give $B = I$, $J = 1$ and hence exactly zero stress.
 //!
-//! Nodal internal forces (theory.md §1.3): $f_i = \tfrac12\sigma n_i$ with $n_i$ the outward normal
+//! Nodal internal forces (docs/theory.md §1.3): $f_i = \tfrac12\sigma n_i$ with $n_i$ the outward normal
 //! of the edge opposite node $i$, scaled by that edge's length; this equals
 //! $f_i = -A\,\sigma\nabla N_i = -\partial(A_0\psi)/\partial x_i$ for the elastic part.
 //!
@@ -116,7 +116,7 @@ fn cauchy(f: &[f64; 4], j: f64, d: &[f64; 3], lame: Lame, eta: f64) -> [f64; 3] 
     ]
 }
 
-/// Cauchy stress `[σxx, σyy, σxy]` (Pa, tension positive) and $J$ (theory.md §1.2(a)):
+/// Cauchy stress `[σxx, σyy, σxy]` (Pa, tension positive) and $J$ (docs/theory.md §1.2(a)):
 /// $\sigma = (\mu/J)(B - I) + \tfrac12\lambda(J - 1/J)I + \eta D$ with $F = \hat x\hat X^{-1}$,
 /// $B = FF^\mathsf{T}$, $L = \hat v\hat x^{-1}$, $D = \tfrac12(L + L^\mathsf{T})$, $J = \det F$.
 ///
@@ -138,7 +138,7 @@ pub fn stress(
     Ok((cauchy(&f, j, &d, lame, eta), j))
 }
 
-/// Nodal internal forces to **add** to the nodes' force accumulators (theory.md §1.3):
+/// Nodal internal forces to **add** to the nodes' force accumulators (docs/theory.md §1.3):
 /// $f_i = \tfrac12\sigma n_i$, $n_i = (y_k - y_j,\ x_j - x_k)$ for the edge $j \to k$ opposite
 /// node $i$ ($j = i+1$, $k = i+2$ mod 3, counter-clockwise nodes), i.e. the outward normal scaled
 /// by the edge length. $f_2$ is formed as $-(f_0 + f_1)$ so the sum vanishes up to one rounding.

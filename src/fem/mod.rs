@@ -1,8 +1,8 @@
 //! Finite-strain constant-strain triangles (CST), the deformable part of FEM/DEM.
 //!
 //! * [`element`]: reference data, Cauchy stress, nodal internal forces, strain energy and viscous
-//!   power of one triangle (theory.md §1).
-//! * [`timestep`]: the exact stability limit of an element and the contact penalty estimate (theory.md §5.2).
+//!   power of one triangle (docs/theory.md §1).
+//! * [`timestep`]: the exact stability limit of an element and the contact penalty estimate (docs/theory.md §5.2).
 //!
 //! All kernels are pure functions over small fixed arrays: no allocation, no panics.
 
@@ -14,7 +14,7 @@ pub use element::{
 };
 pub use timestep::{contact_critical_dt, element_limit};
 
-/// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of theory.md §1.2(a).
+/// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of docs/theory.md §1.2(a).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lame {
     pub lambda: f64,
@@ -22,7 +22,7 @@ pub struct Lame {
 }
 
 impl Lame {
-    /// Plane strain: $\lambda = E\nu/((1+\nu)(1-2\nu))$, $\mu = E/(2(1+\nu))$ (theory.md §1.2(a)).
+    /// Plane strain: $\lambda = E\nu/((1+\nu)(1-2\nu))$, $\mu = E/(2(1+\nu))$ (docs/theory.md §1.2(a)).
     ///
     /// With $E = 20$ GPa, $\nu = 0.2$: $\lambda = 5.556$ GPa, $\mu = 8.333$ GPa.
     pub fn plane_strain(young: f64, poisson: f64) -> Self {

@@ -1,4 +1,4 @@
-//! Critical time-step estimates for the explicit central-difference scheme (theory.md §5.2).
+//! Critical time-step estimates for the explicit central-difference scheme (docs/theory.md §5.2).
 //!
 //! The solver takes $\Delta t = \gamma \cdot \min(\Delta t_\text{element}, \Delta t_\text{contact})$
 //! with a safety factor $\gamma$. The element limit [`element_limit`] is the exact stability limit
@@ -8,7 +8,7 @@
 use super::Lame;
 use crate::geom::Vec2;
 
-/// Stability limit of one lumped-mass CST with the viscous stress $\eta D$ (theory.md §5.2).
+/// Stability limit of one lumped-mass CST with the viscous stress $\eta D$ (docs/theory.md §5.2).
 ///
 /// With $B$ the strain–displacement matrix (rows $\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}$),
 /// $K = A B^TDB$ (plane strain $D$), $C = A B^TD_vB$ with $D_v = \mathrm{diag}(\eta, \eta, \eta/2)$
@@ -105,7 +105,7 @@ pub fn max_eigenvalue_sym3(a: [f64; 6]) -> f64 {
     q + 2.0 * p * (r.acos() / 3.0).cos()
 }
 
-/// Contact penalty limit $h\sqrt{\rho/p}$ (theory.md §5.2, from the contact subsystem frequency
+/// Contact penalty limit $h\sqrt{\rho/p}$ (docs/theory.md §5.2, from the contact subsystem frequency
 /// $\omega = (2/h)\sqrt{p/\rho}$, Book eq 2.61), with $h$ the element size (m), $\rho$ the
 /// density and $p$ the penalty (Pa).
 #[inline]

@@ -1,7 +1,7 @@
-//! 4-node joint element: combined single and smeared crack model (theory.md §4), written from
+//! 4-node joint element: combined single and smeared crack model (docs/theory.md §4), written from
 //! the formulas (no code taken from any other implementation).
 //!
-//! # Geometry and sign conventions (theory §4.1)
+//! # Geometry and sign conventions (docs/theory.md §4.1)
 //! Face A is `i0 → i1`; face B holds the paired nodes `i3` (paired with `i0`) and `i2` (paired
 //! with `i1`). Tangent `e = ½[(x1 − x0) + (x2 − x3)]`, length `h = |e|`, unit tangent `ê = e/h`,
 //! normal `n̂ = ê` rotated by +90°. At each end the relative displacement `Δ = x_B − x_A` of the
@@ -13,7 +13,7 @@
 //! `i0 → i1` (`i0 → i1` runs clockwise around A's triangle) and the body carrying face B on the
 //! `+n̂` side. With the opposite ordering an interpenetration would be read as an opening.
 //!
-//! # Constitutive law per integration point (theory §4.2–4.4)
+//! # Constitutive law per integration point (docs/theory.md §4.2–4.4)
 //! With `δ_p = 2 h f_t / p` (opening at peak; initial slope `2 f_t/δ_p = p/h`):
 //! * compression `o < 0`: `σ = (p/h)·o`, never damaged;
 //! * pre-peak `0 ≤ o ≤ δ_p`: `σ = z(D) f_t [2(o/δ_p) − (o/δ_p)²]`;
@@ -23,7 +23,7 @@
 //! `f_s = c − μ_i σ` for `σ < 0`; `s_p = 2 h f_s / p`; pre-peak
 //! `τ = z(D) f_s [2(|s|/s_p) − (|s|/s_p)²] sign(s)`, post-peak `τ = z(D) f_s sign(s)`.
 //!
-//! The pre-peak branches are multiplied by `z(D)` (as in Y2D, theory §4.2): with that, the law
+//! The pre-peak branches are multiplied by `z(D)` (as in Y2D, docs/theory.md §4.2): with that, the law
 //! is continuous in `o` for a damaged point (a damaged point that recloses below `δ_p` does not
 //! regain its full strength), shear damage also lowers the normal strength, and the energy
 //! bookkeeping below is exact. Before any damage (`D = 0`, `z = 1`) the branches are exactly
@@ -110,7 +110,7 @@ pub struct JointOutcome {
     pub max_damage: f64,
 }
 
-/// Softening-curve constants (theory §4.2, Book p.257).
+/// Softening-curve constants (docs/theory.md §4.2, Book p.257).
 const A: f64 = 0.63;
 const B: f64 = 1.8;
 const C: f64 = 6.0;

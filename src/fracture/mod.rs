@@ -1,5 +1,5 @@
 //! Fracture: the 4-node joint (cohesive) element of the combined single and smeared crack model
-//! (theory.md §4). Pure, allocation-free kernels; the caller owns the joint list and its states.
+//! (docs/theory.md §4). Pure, allocation-free kernels; the caller owns the joint list and its states.
 //!
 //! * [`joint::joint_forces`] — tractions, damage update, failure and nodal forces of one joint;
 //! * [`joint::joint_critical_dt`] — the joint's contribution to the explicit time-step limit;

@@ -1,4 +1,4 @@
-//! The joint network of the breakable bodies (issue 5): insertion (theory §4.1), per-joint state,
+//! The joint network of the breakable bodies (issue 5): insertion (docs/theory.md §4.1), per-joint state,
 //! and what a broken joint changes in the contact surface.
 //!
 //! **Insertion.** A breakable body's mesh is split: every triangle gets its own three nodes

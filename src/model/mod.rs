@@ -2,7 +2,7 @@
 //!
 //! Nodes are numbered body by body in scene order, triangles likewise; an intact body is one
 //! continuous mesh with shared nodes. Lumped masses: each triangle gives ρA₀/3 to each of its
-//! nodes (theory §1.3). Only triangles with an edge on their body's boundary can touch another
+//! nodes (docs/theory.md §1.3). Only triangles with an edge on their body's boundary can touch another
 //! body ([`Model::surface`]); pairs inside one body and pairs of two kinematic bodies are never
 //! formed — except, with `[fracture]`, between triangles of one breakable body that a broken joint
 //! has separated ([`crate::fracture::Fracture::same_body_contact`]). Breakable bodies are split

@@ -1,4 +1,4 @@
-//! Grading → size classes with area fractions (method.md §1, eqs. 1–3).
+//! Grading → size classes with area fractions (docs/theory.md §7.1, eqs. 1–3).
 //!
 //! A size class `i` is a diameter range `[d_min, d_max]` (what a pair of sieves gives) with a mass
 //! fraction `w_i`; with one density for all particles the mass fraction is an area fraction, so the

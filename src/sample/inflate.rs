@@ -1,4 +1,4 @@
-//! Inflation of the shrunken sample to the target porosity (method.md §4, eqs. 14–21).
+//! Inflation of the shrunken sample to the target porosity (docs/theory.md §7.4, eqs. 14–21).
 //!
 //! After placement the particles are still shrunk by `ω`; their total area is `Σ S_old`. Scaling
 //! every particle about its own circle centre by `λ` multiplies its area by `λ²`, so the porosity

@@ -1,4 +1,4 @@
-//! Sample generation (method.md §1–4, eqs. 1–21 of the paper).
+//! Sample generation (docs/theory.md §7, eqs. 1–21 of the paper).
 //!
 //! The pipeline, all pure functions:
 //!

@@ -1,4 +1,4 @@
-//! Shrunken Monte-Carlo placement (method.md §3, eq. 13).
+//! Shrunken Monte-Carlo placement (docs/theory.md §7.3, eq. 13).
 //!
 //! Every particle is represented by its circumscribed circle, already shrunk by `ω`
 //! (radius `ω R`). The circles are placed one by one, in the given order, at uniformly random

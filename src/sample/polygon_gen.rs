@@ -1,4 +1,4 @@
-//! Convex polygon particles with their vertices on random ellipses (method.md §2, eqs. 4–12), and
+//! Convex polygon particles with their vertices on random ellipses (docs/theory.md §7.2, eqs. 4–12), and
 //! drawing them class by class until each class's area budget is met (§1, eqs. 1–3).
 
 use crate::geom::{signed_area, Vec2};
@@ -91,7 +91,7 @@ fn increments(rng: &mut Pcg64, n: u32, delta: f64) -> Vec<f64> {
 /// Draws, in this order, from `rng` (each `U` uniform in `[0, 1)`):
 /// * `a = R1 + (R2 − R1) U` (eq. 5);
 /// * `b = e·a + a(1 − e) U`, i.e. `b/a = e + (1 − e)U ∈ [e, 1)` (eq. 6);
-/// * `n` uniform in the side range (**Decision**, method.md §2);
+/// * `n` uniform in the side range (**Decision**, `docs/decisions.md`);
 /// * `n` raw increments `θ̄_k = 2π(1 + (2U − 1)δ)/n` (eq. 7), normalised to sum `2π` (eq. 8);
 /// * `α` uniform in `[0, π/6]`; the vertex parameters are `θ̃_k = α + Σ_{i≤k} θ_i` (eq. 9) for
 ///   `k = 1 … n`; since `θ̃_n = α + 2π`, the vertex `k = n` is stored first, at parameter `α`;

@@ -2,7 +2,7 @@
 //! critical time step of an explicit scheme by adding inertia that a quasi-static result does
 //! not depend on; gravity keeps acting on the true masses, so weights stay true.
 //!
-//! * **Uniform** (`stage.mass_scaling` = κ): every nodal mass × κ, the step × √κ (theory §5.2:
+//! * **Uniform** (`stage.mass_scaling` = κ): every nodal mass × κ, the step × √κ (docs/theory.md §5.2:
 //!   $Δt \propto h\sqrt{ρ}$). The stage passes gravity as g/κ.
 //! * **Selective** (`stage.selective_mass_scaling` = q): the stage's step is set by the triangle
 //!   at quantile q of the triangles' own limits, $Δt_q$, instead of by the smallest one. Every
@@ -11,7 +11,7 @@
 //!   both limits grow as $\sqrt{f_e}$, the damped one faster (the damping ratio falls as
 //!   $1/\sqrt{f_e}$). The extra mass $(f_e-1)\,κρA_0/3$ goes to each of the triangle's nodes.
 //!   Such triangles are the fines' slivers: on the paper's sample q = 0.1 lengthens the step
-//!   5.1× and adds 0.6 % to the mass (README).
+//!   5.1× and adds 0.6 % to the mass (`docs/decisions.md`).
 
 use super::timestep::triangle_limits;
 use super::Solver;
@@ -40,7 +40,7 @@ impl Solver {
     /// (the platen at V under κ is the true-mass test at V√κ; gravity keeps the true weight) and
     /// the quasi-static check on the speed covers it. On one packing of the small example κ = 16
     /// without it gave 7.6 % less modulus than true masses; with it, what remains is the rate
-    /// effect of the 4× faster platen, +3.3 % ± 1.1 % over twelve packings (README,
+    /// effect of the 4× faster platen, +3.3 % ± 1.1 % over twelve packings (`docs/validation/quasi_static.md`,
     /// quasi-static check).
     pub fn viscosity_factor(&self) -> f64 {
         self.mass_scale.sqrt()

@@ -11,7 +11,7 @@
 //!
 //! in two parallel passes (see [`step`]).
 //!
-//! Central difference in velocity–position form (theory §5.1):
+//! Central difference in velocity–position form (docs/theory.md §5.1):
 //! $v_{n+1} = v_n + Δt\,(f_n/m + g)$, $x_{n+1} = x_n + Δt\,v_{n+1}$.
 //!
 //! Determinism: every parallel loop writes per item (element, pair, node) into its own slot and

@@ -131,8 +131,8 @@ impl Solver {
         self.step_count += 1;
     }
 
-    /// Pass 1: CST internal forces of the free bodies' triangles (theory §1) and potential contact
-    /// forces with Coulomb friction of every candidate pair (theory §2), side by side. Returns the
+    /// Pass 1: CST internal forces of the free bodies' triangles (docs/theory.md §1) and potential contact
+    /// forces with Coulomb friction of every candidate pair (docs/theory.md §2), side by side. Returns the
     /// busy time of each and the contact dissipation (not yet in the ledger).
     fn forces(&mut self, s: &StepSettings) -> ([Duration; 2], f64) {
         let n = self.active_tris.len();
@@ -222,7 +222,7 @@ impl Solver {
         self.ledger.dissipated += contact;
     }
 
-    /// Joint forces (theory §4), in fixed chunks of joints, each joint writing its own four nodal
+    /// Joint forces (docs/theory.md §4), in fixed chunks of joints, each joint writing its own four nodal
     /// forces into `joint_f`; the node pass gathers them node by node in a fixed order, after the
     /// element forces and before the contact forces.
     /// Fracture energy goes to `dissipated`. A joint that breaks opens the contact surface
@@ -404,7 +404,7 @@ impl Solver {
                 *s += b;
             }
         }
-        // two bodies can approach each other: travel += 2 v_max Δt (theory §3.2)
+        // two bodies can approach each other: travel += 2 v_max Δt (docs/theory.md §3.2)
         self.travel += 2.0 * vmax2.sqrt() * dt;
         (ke, busy)
     }

@@ -1,4 +1,4 @@
-//! The critical time step of the current model (theory §5.2): the smallest over the free bodies'
+//! The critical time step of the current model (docs/theory.md §5.2): the smallest over the free bodies'
 //! triangles of the element limit $Δt_e$ (the exact stability limit of each damped lumped-mass
 //! triangle, [`crate::fem::element_limit`]), combined on surface triangles with the contact limit
 //! $Δt_c = h\sqrt{ρ/p_n}$ as $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ ([`combined`]): a surface node feels
@@ -71,7 +71,7 @@ pub fn critical(s: &Solver) -> Critical {
 }
 
 /// The limit of a triangle with element limit `element` and contact limit `contact`:
-/// $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ (theory §5.2). The highest rate of a node held by both
+/// $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ (docs/theory.md §5.2). The highest rate of a node held by both
 /// springs is at most $\sqrt{ω_e^2 + ω_c^2}$ (the Rayleigh quotient of a sum), with $ω = 2/Δt$;
 /// `element` alone where `contact` is infinite, 0 where `element` is (degenerate).
 pub fn combined(element: f64, contact: f64) -> f64 {

@@ -14,7 +14,7 @@
 //!   joint-element fracture).
 //! * **Loading**: 0.05 m/s, the peak after ~1.5 ms, ≈ 90 P-wave transits of the disc:
 //!   quasi-static without mass scaling or local damping (0.025 m/s gives the same peak within
-//!   a few per cent; README).
+//!   a few per cent; `docs/verification.md`).
 //! * **Peak**: of the platen force averaged over [`WINDOW`] steps; breaking joints cause contact
 //!   transients a few steps long (the unaveraged peak is printed by `examples/brazilian_disc.rs`).
 //! * **Outline**: flats of width D/10 at the loaded ends (the flattened Brazilian test): a single
@@ -92,7 +92,7 @@ pub fn outline() -> (Vec<[f64; 2]>, f64) {
 /// edges along it: the left half meshed by the mesher, and its mirror image. (The Delaunay mesh
 /// of the whole disc has no such line: a crack along the diameter must zig-zag over edges up to
 /// ~30° off the axis, where the Brazilian stress state, σ_y = −3σ_x, presses the faces together,
-/// and the peak load rises above the tensile-strength value; see the README.)
+/// and the peak load rises above the tensile-strength value; see `docs/verification.md`.)
 pub fn aligned_mesh(h: f64) -> crate::mesh::TriMesh {
     let (pts, yc) = outline();
     // left half, CCW: from the top of the axis over the left side to the bottom of the axis

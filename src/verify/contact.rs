@@ -1,5 +1,5 @@
 //! Contact problems: block on an incline (problem 8), head-on collision (problem 9), penetration
-//! under pressure (problem 10), and the tangential stiffness below the Coulomb cap (theory §2.4).
+//! under pressure (problem 10), and the tangential stiffness below the Coulomb cap (docs/theory.md §2.4).
 
 use super::elastic::row;
 use super::{auto_dt, settings, setup, Row};
@@ -178,7 +178,7 @@ pub fn collision(quick: bool) -> Vec<Row> {
 
 /// A block (0.1 × 0.05 m, two triangles) pressed on a fixed floor (same size) by its own weight
 /// with g set so that σ = ρgH = 1 MPa; velocities are reset to reach rest. For edge-parallel
-/// overlap both orderings give σ = 3p_nδ(1/h_b + 1/h_f) (theory §2.3, problem 10), so
+/// overlap both orderings give σ = 3p_nδ(1/h_b + 1/h_f) (docs/theory.md §2.3, problem 10), so
 /// δ = σ / (3p_n(1/H_b + 1/H_f)). Tolerance 1 % (finite strain and the corner regions).
 pub fn penetration() -> Vec<Row> {
     let t0 = Instant::now();
@@ -237,9 +237,9 @@ fn bottom_displacement(s: &Solver) -> [f64; 2] {
     [mean(0), mean(1)]
 }
 
-/// Brings the model to rest under Cundall's local damping α = 0.7 (theory §5.3). Not velocity
+/// Brings the model to rest under Cundall's local damping α = 0.7 (docs/theory.md §5.3). Not velocity
 /// resets: the slip integrates the velocity that moved the nodes in the step before, so a reset
-/// after a step drops that step's motion from the slip (theory §2.4).
+/// after a step drops that step's motion from the slip (docs/theory.md §2.4).
 fn relax(s: &mut Solver, dt: f64, gravity: [f64; 2], steps: usize) {
     let mut set = settings(dt, gravity);
     set.local_damping = 0.7;
@@ -248,7 +248,7 @@ fn relax(s: &mut Solver, dt: f64, gravity: [f64; 2], steps: usize) {
     }
 }
 
-/// The tangential spring below the Coulomb cap (theory §2.4). The block and floor of
+/// The tangential spring below the Coulomb cap (docs/theory.md §2.4). The block and floor of
 /// [`penetration`] (0.1 × 0.05 m each, two triangles, σ = 1 MPa by the block's weight, μ =
 /// tan 30°) are brought to rest; then a tangential body force F_t = 0.1 μF_n is added and the
 /// block relaxed again. Both orderings carry a spring along the whole bottom edge L, so the

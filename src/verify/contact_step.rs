@@ -1,4 +1,4 @@
-//! The contact part of the time step (theory.md §5.2), measured: bodies held in contact by
+//! The contact part of the time step (docs/theory.md §5.2), measured: bodies held in contact by
 //! gravity are run by the solver at Δt = f × the automatic critical step (the smallest of the
 //! element limit and the contact estimate h√(ρ/p_n)) and bisection on f gives the measured
 //! stability limit. The estimate is safe when the limit is at least 1 × the automatic step.

@@ -1,5 +1,5 @@
 //! Element-level and quasi-static elastic problems: patch test, rigid rotation, uniaxial stress,
-//! confined block (theory.md §6 problems 1–3 and 12).
+//! confined block (docs/theory.md §6 problems 1–3 and 12).
 
 use super::{auto_dt, settings, setup, timed, Row};
 use crate::fem::{element, Lame};

@@ -1,4 +1,4 @@
-//! `fdem verify`: the built-in verification suite (theory.md §6).
+//! `fdem verify`: the built-in verification suite (docs/theory.md §6).
 //!
 //! Every problem compares a computed quantity with an analytic value at a stated tolerance and
 //! reports the wall time, so the table shows error against run time. Where the error depends on

@@ -1,4 +1,4 @@
-//! Time step (theory.md §5.2): the critical step is the stability limit of the scheme.
+//! Time step (docs/theory.md §5.2): the critical step is the stability limit of the scheme.
 //!
 //! One free triangle (a body meshed as a single element), set moving with velocities that excite
 //! all its modes, is run by the solver at Δt = f × its critical step for 4,000 steps;

@@ -19,7 +19,7 @@ pub const KEYS: &[Key] = &[
     ext("contact.wall_friction_angle", "°", Text("`contact.friction_angle`"), "friction of pairs with a wall or any kinematic body, in [0, 90)"),
     key("contact.normal_penalty", "Pa", Num(NORMAL_PENALTY), "normal penalty p_n of the potential contact"),
     key("contact.tangential_penalty", "Pa", Num(TANGENTIAL_PENALTY), "tangential penalty p_t"),
-    ext("contact.tangential_model", "–", Text("\"fdem\""), "how p_t becomes a spring: `\"fdem\"` (k_t = 3p_tℓ/h_t, p_t in Pa) or `\"y2d\"` (k_t = p_tL², L the contactor edge, p_t in Pa/m², as in Y2D / Y-Geo); theory §2.4"),
+    ext("contact.tangential_model", "–", Text("\"fdem\""), "how p_t becomes a spring: `\"fdem\"` (k_t = 3p_tℓ/h_t, p_t in Pa) or `\"y2d\"` (k_t = p_tL², L the contactor edge, p_t in Pa/m², as in Y2D / Y-Geo); docs/theory.md §2.4"),
     key("sample.material", "–", Rule(|| format!("\"{MATERIAL}\"")), "material of the particles and walls"),
     key("sample.box", "m", Required, "[width, height]; lower-left corner at (0, 0)"),
     key("sample.porosity", "–", Required, "target porosity n in [0, 1)"),
