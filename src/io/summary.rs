@@ -225,6 +225,8 @@ pub struct CompressStart {
     pub kinetic_ratio: f64,
     /// The unbalanced-force ratio at the start.
     pub force_ratio: Option<f64>,
+    /// |Σ walls' forces on the sample + its weight| / max(Σ |walls' forces|, |weight|).
+    pub wall_imbalance: Option<f64>,
     /// How the stage before it ended (`ended_by`), if there was one.
     pub previous_ended_by: Option<String>,
 }

@@ -27,9 +27,11 @@ pub const HEADER: &str = "step,time,strain,stress,lateral_stress,bottom_stress,l
 /// The seating strain is the first strain at which the platen stress reaches this share of
 /// its peak.
 pub const SEATING_FRACTION: f64 = 0.01;
-/// A compress stage warns when it starts with an imbalance above this (relative to the weight,
-/// the platen carrying nothing yet) ...
-pub const START_IMBALANCE_BOUND: f64 = 0.1;
+/// A compress stage warns when it starts with the walls out of balance by more than this share
+/// of the walls' forces (`wall_imbalance`: packing locks in wall forces far above the weight) ...
+pub const START_IMBALANCE_BOUND: f64 = 0.02;
+/// ... or with an unbalanced-force ratio above this ...
+pub const START_FORCE_RATIO_BOUND: f64 = 0.01;
 /// ... or with a kinetic energy above this share of the stored (strain + contact) energy.
 pub const START_KINETIC_BOUND: f64 = 0.01;
 /// A compress stage warns when the imbalance exceeds this anywhere in its modulus window.
@@ -78,8 +80,10 @@ pub struct Row {
 pub struct Start {
     /// Kinetic energy / (strain + contact energy).
     pub kinetic_ratio: f64,
-    /// The unbalanced-force ratio ([`super::checks::force_ratio`]).
+    /// The unbalanced-force ratio ([`super::checks::force_ratio`]) and the walls' balance
+    /// ([`super::relax::equilibrium`]).
     pub force_ratio: Option<f64>,
+    pub wall_imbalance: Option<f64>,
 }
 
 /// The compress stage's own state.
@@ -120,19 +124,15 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
     records.stress = HEADER.into();
     let stored = crate::solver::energy::strain(s) + crate::solver::energy::contact(s);
     let kinetic = crate::solver::energy::kinetic(s);
+    let eq = super::relax::equilibrium(s, stage);
     let mut c = Compress {
         platen,
         travel: 0.0,
         weight: weight(s, stage),
         start: Start {
             kinetic_ratio: if stored > 0.0 { kinetic / stored } else { 0.0 },
-            force_ratio: super::checks::force_ratio(
-                s,
-                [
-                    stage.gravity[0] / stage.mass_scaling,
-                    stage.gravity[1] / stage.mass_scaling,
-                ],
-            ),
+            force_ratio: eq.force_ratio,
+            wall_imbalance: eq.wall_imbalance,
         },
         rows: Vec::new(),
     };

@@ -3,8 +3,8 @@
 //! started from, and warnings where the test was not a quasi-static measurement.
 
 use super::compress::{
-    Compress, Row, SEATING_FRACTION, START_IMBALANCE_BOUND, START_KINETIC_BOUND,
-    WINDOW_IMBALANCE_BOUND,
+    Compress, Row, SEATING_FRACTION, START_FORCE_RATIO_BOUND, START_IMBALANCE_BOUND,
+    START_KINETIC_BOUND, WINDOW_IMBALANCE_BOUND,
 };
 use super::modulus;
 use crate::case::{ModulusFrom, ModulusWindow};
@@ -61,6 +61,7 @@ pub fn summarize(
         imbalance: first.map_or(0.0, |r| r.imbalance),
         kinetic_ratio: c.start.kinetic_ratio,
         force_ratio: c.start.force_ratio,
+        wall_imbalance: c.start.wall_imbalance,
         previous_ended_by,
     };
     let mut out = CompressSummary {
@@ -93,10 +94,14 @@ pub fn summarize(
 fn warnings(c: &CompressSummary, name: &str) -> Vec<String> {
     let mut w = Vec::new();
     let s = &c.start;
-    if s.imbalance > START_IMBALANCE_BOUND || s.kinetic_ratio > START_KINETIC_BOUND {
+    let walls = s.wall_imbalance.unwrap_or(0.0);
+    let forces = s.force_ratio.unwrap_or(0.0);
+    if walls > START_IMBALANCE_BOUND
+        || forces > START_FORCE_RATIO_BOUND
+        || s.kinetic_ratio > START_KINETIC_BOUND
+    {
         w.push(format!(
-            "stage '{name}' started out of equilibrium: wall imbalance {:.3} of the weight (bound {START_IMBALANCE_BOUND}), kinetic/stored energy {:.3e} (bound {START_KINETIC_BOUND}), bottom wall {:.4e} Pa, lateral {:.4e} Pa at zero platen stress; the stage before it ended by {}",
-            s.imbalance,
+            "stage '{name}' started out of equilibrium: walls out of balance by {walls:.3} of their forces (bound {START_IMBALANCE_BOUND}), unbalanced-force ratio {forces:.3e} (bound {START_FORCE_RATIO_BOUND}), kinetic/stored energy {:.3e} (bound {START_KINETIC_BOUND}); bottom wall {:.4e} Pa, lateral {:.4e} Pa at the start; the stage before it ended by {}",
             s.kinetic_ratio,
             s.bottom_stress,
             s.lateral_stress,
