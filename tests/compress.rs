@@ -487,3 +487,40 @@ fn small_sample_pipeline_end_to_end() {
     let energy = std::fs::read_to_string(d.path().join("t1/energy.csv")).unwrap();
     assert!(energy.starts_with("step,time,kinetic,strain,contact,work,dissipated\n"));
 }
+
+/// Equilibrium before loading (issue 13): with the force criterion the tiny case's relax ends with
+/// the unbalanced-force ratio below 1e-3; compress then starts in balance (no start warning: walls
+/// within 2 % of their forces, force ratio below 1 %), and with true masses at 0.1 m/s the walls
+/// stay within 10 % of static balance over the modulus window and the modulus is positive.
+#[test]
+fn relax_to_the_force_criterion_starts_compress_in_balance() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let o = d.fdem(&[
+        "run",
+        "tiny.toml",
+        "--quiet",
+        "--set",
+        "stage.relax.until_force_ratio=0.001",
+        "--set",
+        "stage.load.mass_scaling=1",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary(&d, "out");
+    let relax = &s["stages"][1];
+    assert_eq!(relax["ended_by"], "criterion");
+    assert!(relax["force_ratio"].as_f64().unwrap() < 1e-3, "{relax}");
+    let load = &s["stages"][2];
+    let start = &load["start"];
+    assert!(start["wall_imbalance"].as_f64().unwrap() < 0.02, "{start}");
+    assert!(start["force_ratio"].as_f64().unwrap() < 0.01, "{start}");
+    let warnings = load["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .all(|w| !w.as_str().unwrap().contains("out of equilibrium")),
+        "{warnings:?}"
+    );
+    assert!(load["constrained_modulus"].as_f64().unwrap() > 0.0);
+    assert!(load["max_imbalance"].as_f64().unwrap() < 0.1, "{load}");
+}
