@@ -15,6 +15,11 @@ pub fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
+/// The header of `biaxial.csv`: the stage's rows go to that file instead of
+/// `stress_strain.csv` when they start with it.
+pub const BIAXIAL_HEADER: &str =
+    "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error\n";
+
 pub struct Records {
     pub dir: PathBuf,
     pub name: String,
@@ -218,7 +223,7 @@ impl Records {
         }
         if !self.stress.is_empty() {
             // the stage kind that wrote the rows names the file (its header tells which)
-            let file = if self.stress.starts_with(crate::protocol::biaxial::HEADER) {
+            let file = if self.stress.starts_with(BIAXIAL_HEADER) {
                 "biaxial.csv"
             } else {
                 "stress_strain.csv"

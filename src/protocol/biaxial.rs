@@ -26,9 +26,8 @@ use crate::solver::{Solver, StepSettings};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
-/// The header of `biaxial.csv`.
-pub const HEADER: &str =
-    "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error\n";
+/// The header of `biaxial.csv` (defined with the records, which pick the file by it).
+pub use crate::io::record::BIAXIAL_HEADER as HEADER;
 
 /// The walls' motion while consolidating: all four servo-controlled to the confining stress.
 pub fn wall_motion(stage: &Stage) -> Motion {
