@@ -211,12 +211,4 @@ mod tests {
             assert!(r.pass(), "{r:?}");
         }
     }
-
-    #[test]
-    #[ignore]
-    fn print_contact_limits() {
-        for r in super::contact_limit(false) {
-            eprintln!("{} {}", r.quantity, r.seconds);
-        }
-    }
 }
