@@ -200,8 +200,9 @@ pub struct CompressSummary {
     pub modulus_window: ModulusWindow,
     /// First strain at which the platen stress reaches 1 % of its peak.
     pub seating_strain: Option<f64>,
-    /// Largest `imbalance` over the window.
+    /// Largest and median `imbalance` over the window.
     pub max_imbalance: Option<f64>,
+    pub median_imbalance: Option<f64>,
     /// The free bodies' weight (N/m, downward positive): static balance reads
     /// `stress + sample_weight / width = bottom_stress + wall_shear`.
     pub sample_weight: f64,

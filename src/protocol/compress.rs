@@ -34,8 +34,12 @@ pub const START_IMBALANCE_BOUND: f64 = 0.02;
 pub const START_FORCE_RATIO_BOUND: f64 = 0.01;
 /// ... or with a kinetic energy above this share of the stored (strain + contact) energy.
 pub const START_KINETIC_BOUND: f64 = 0.01;
-/// A compress stage warns when the imbalance exceeds this anywhere in its modulus window.
+/// A compress stage warns when the median imbalance over its modulus window exceeds this (the
+/// typical row is out of static balance: not quasi-static) ...
 pub const WINDOW_IMBALANCE_BOUND: f64 = 0.05;
+/// ... or when the largest does (a collapse; single stick-slip events of a granular packing
+/// reach 0.1–0.2 in quasi-static tests).
+pub const WINDOW_MAX_IMBALANCE_BOUND: f64 = 0.25;
 
 /// The walls' motion in a compress stage: the top platen moves down, the others hold.
 pub fn wall_motion(stage: &Stage, name: &str) -> Motion {

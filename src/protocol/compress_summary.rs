@@ -4,7 +4,7 @@
 
 use super::compress::{
     Compress, Row, SEATING_FRACTION, START_FORCE_RATIO_BOUND, START_IMBALANCE_BOUND,
-    START_KINETIC_BOUND, WINDOW_IMBALANCE_BOUND,
+    START_KINETIC_BOUND, WINDOW_IMBALANCE_BOUND, WINDOW_MAX_IMBALANCE_BOUND,
 };
 use super::modulus;
 use crate::case::{ModulusFrom, ModulusWindow};
@@ -42,10 +42,10 @@ pub fn summarize(
         .map(|r| (vertical(r, from), r.lateral))
         .collect();
     let k0_incremental = modulus::line(&lateral).map(|l| l.0);
-    let max_imbalance = in_window
-        .iter()
-        .map(|r| r.imbalance)
-        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    let mut imbalances: Vec<f64> = in_window.iter().map(|r| r.imbalance).collect();
+    imbalances.sort_by(f64::total_cmp);
+    let max_imbalance = imbalances.last().copied();
+    let median_imbalance = (!imbalances.is_empty()).then(|| imbalances[imbalances.len() / 2]);
     let peak = rows.iter().map(|r| r.stress).fold(0.0, f64::max);
     let seating_strain = rows
         .iter()
@@ -77,6 +77,7 @@ pub fn summarize(
         modulus_window: window,
         seating_strain,
         max_imbalance,
+        median_imbalance,
         sample_weight: -weight[1],
         box_width: c.platen.width,
         initial_height: c.platen.h0,
@@ -117,9 +118,13 @@ fn warnings(c: &CompressSummary, name: &str) -> Vec<String> {
         )),
         _ => {}
     }
-    if let Some(i) = c.max_imbalance.filter(|&i| i > WINDOW_IMBALANCE_BOUND) {
+    let (median, max) = (
+        c.median_imbalance.unwrap_or(0.0),
+        c.max_imbalance.unwrap_or(0.0),
+    );
+    if median > WINDOW_IMBALANCE_BOUND || max > WINDOW_MAX_IMBALANCE_BOUND {
         w.push(format!(
-            "stage '{name}': the wall forces are out of balance by up to {i:.3} of the platen force over the modulus window (bound {WINDOW_IMBALANCE_BOUND}): not quasi-static"
+            "stage '{name}': the wall forces are out of balance over the modulus window by {median:.3} of the platen force in the median row (bound {WINDOW_IMBALANCE_BOUND}) and by up to {max:.3} (bound {WINDOW_MAX_IMBALANCE_BOUND}): not quasi-static"
         ));
     }
     w
