@@ -40,25 +40,6 @@ fn json(path: &Path) -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
-/// Removes the fields that differ between two runs of the same case: the timings, and the thread
-/// count a replica ran with (a setting; `--jobs` splits it).
-fn strip_timings(v: &mut Value) {
-    if let Some(o) = v.as_object_mut() {
-        for k in [
-            "wall_seconds",
-            "phase_seconds",
-            "element_steps_per_second",
-            "total_wall_seconds",
-            "threads",
-        ] {
-            o.remove(k);
-        }
-        o.values_mut().for_each(strip_timings);
-    } else if let Some(a) = v.as_array_mut() {
-        a.iter_mut().for_each(strip_timings);
-    }
-}
-
 /// Every file under `dir` (relative path → bytes), summary.json without its timings, checkpoints
 /// left out (they hold the timings of the stages done).
 fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -70,7 +51,7 @@ fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
                 walk(base, &p, out);
             } else if name.ends_with("summary.json") {
                 let mut v = json(&p);
-                strip_timings(&mut v);
+                strip_timings(&mut v, &["threads"]);
                 out.insert(name, v.to_string().into_bytes());
             } else if !name.ends_with("checkpoint.json") {
                 out.insert(name, std::fs::read(&p).unwrap());

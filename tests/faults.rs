@@ -53,7 +53,7 @@ fn outputs(d: &Dir, out: &str) -> BTreeMap<String, Vec<u8>> {
             } else if file == "summary.json" {
                 let text = std::fs::read_to_string(&p).unwrap();
                 let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-                strip_timings(&mut v);
+                strip_timings(&mut v, &[]);
                 map.insert(name, v.to_string().into_bytes());
             } else if file != "checkpoint.json" && !file.starts_with('.') {
                 map.insert(name, std::fs::read(&p).unwrap());
@@ -63,23 +63,6 @@ fn outputs(d: &Dir, out: &str) -> BTreeMap<String, Vec<u8>> {
     let mut map = BTreeMap::new();
     walk(&d.path().join(out), &d.path().join(out), &mut map);
     map
-}
-
-/// Removes the wall-clock fields of a summary (they differ between any two runs).
-fn strip_timings(v: &mut serde_json::Value) {
-    if let Some(o) = v.as_object_mut() {
-        for k in [
-            "wall_seconds",
-            "phase_seconds",
-            "element_steps_per_second",
-            "total_wall_seconds",
-        ] {
-            o.remove(k);
-        }
-        o.values_mut().for_each(strip_timings);
-    } else if let Some(a) = v.as_array_mut() {
-        a.iter_mut().for_each(strip_timings);
-    }
 }
 
 fn assert_same_outputs(d: &Dir, a: &str, b: &str) {

@@ -99,3 +99,23 @@ grading = [
 [mesh]
 element_size = 0.3
 "#;
+
+/// Removes the timing fields of a summary.json value, at every level, and the keys `extra`.
+pub fn strip_timings(v: &mut serde_json::Value, extra: &[&str]) {
+    if let Some(o) = v.as_object_mut() {
+        for k in [
+            "wall_seconds",
+            "phase_seconds",
+            "element_steps_per_second",
+            "total_wall_seconds",
+        ]
+        .iter()
+        .chain(extra)
+        {
+            o.remove(*k);
+        }
+        o.values_mut().for_each(|x| strip_timings(x, extra));
+    } else if let Some(a) = v.as_array_mut() {
+        a.iter_mut().for_each(|x| strip_timings(x, extra));
+    }
+}

@@ -69,14 +69,6 @@ pub(super) fn biaxial(
             s.platen_velocity.unwrap_or(D::PLATEN_VELOCITY),
             "platen velocity (m/s, downward)",
         )?,
-        until_strain: c.range(
-            &k("until_strain"),
-            s.until_strain.unwrap_or(D::UNTIL_STRAIN),
-            0.0,
-            1.0,
-            false,
-            false,
-            "until_strain",
-        )?,
+        until_strain: super::stage::until_strain(c, &k("until_strain"), s)?,
     })
 }

@@ -343,15 +343,7 @@ fn modulus_from(c: &Check, key: &str, s: &RawStage) -> R<ModulusFrom> {
 fn compress_kind(c: &Check, keys: &Keys, s: &RawStage, bodies: &[String]) -> R<StageKind> {
     let k = |f: &str| keys.k(f);
     super::servo::require_walls(c, &k("kind"), "compress", bodies)?;
-    let until_strain = c.range(
-        &k("until_strain"),
-        s.until_strain.unwrap_or(D::UNTIL_STRAIN),
-        0.0,
-        1.0,
-        false,
-        false,
-        "until_strain",
-    )?;
+    let until_strain = until_strain(c, &k("until_strain"), s)?;
     Ok(StageKind::Compress {
         platen_velocity: c.positive(
             &k("platen_velocity"),
@@ -362,4 +354,17 @@ fn compress_kind(c: &Check, keys: &Keys, s: &RawStage, bodies: &[String]) -> R<S
         modulus_window: modulus_window(c, &k("modulus_window"), s, until_strain)?,
         modulus_from: modulus_from(c, &k("modulus_from"), s)?,
     })
+}
+
+/// `until_strain` of a compress or biaxial stage, in (0, 1).
+pub(super) fn until_strain(c: &Check, key: &str, s: &RawStage) -> R<f64> {
+    c.range(
+        key,
+        s.until_strain.unwrap_or(D::UNTIL_STRAIN),
+        0.0,
+        1.0,
+        false,
+        false,
+        "until_strain",
+    )
 }
