@@ -15,18 +15,18 @@
 
 pub mod case;
 pub mod cli;
-pub mod compare;
+pub(crate) mod compare;
 pub mod contact;
-pub mod ensemble;
+pub(crate) mod ensemble;
 pub mod error;
 pub mod fem;
 pub mod fracture;
 pub mod geom;
-pub mod io;
+pub(crate) mod io;
 pub mod mesh;
 pub mod model;
 pub mod protocol;
-pub mod rng;
+pub(crate) mod rng;
 pub mod sample;
 pub mod scene;
 pub mod solver;

@@ -13,7 +13,7 @@ pub mod update;
 pub mod vtu;
 
 pub use report::{Problem, Report};
-pub use tolerance::{Tolerance, Tolerances};
+pub use tolerance::Tolerances;
 
 use crate::error::CaseError;
 use std::collections::BTreeSet;

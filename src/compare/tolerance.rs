@@ -114,6 +114,7 @@ pub struct Tolerances {
 
 impl Tolerances {
     /// Tolerances with no overrides.
+    #[cfg(test)]
     pub fn uniform(base: Tolerance) -> Self {
         Tolerances {
             base,

@@ -184,6 +184,7 @@ fn read_replica(name: &str, path: &Path) -> Result<Result<Replica, String>, Case
 
 impl Ensemble {
     /// The statistics of one quantity by its name.
+    #[cfg(test)]
     pub fn stat(&self, quantity: &str) -> Option<&Stat> {
         self.stats.iter().find(|s| s.0 == quantity).map(|s| &s.1)
     }
