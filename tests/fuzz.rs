@@ -283,10 +283,7 @@ const SUITE_TRIANGLES: f64 = 2e5;
 
 /// Whether the case is valid but too large to build within the suite's time.
 fn too_slow_for_the_suite(name: &str, text: &str, sets: &[String]) -> bool {
-    let Ok((src, raw)) = fdem::case::load::parse_raw(Path::new(name), text, sets) else {
-        return false;
-    };
-    let Ok(case) = fdem::case::validate::validate(src, raw) else {
+    let Ok(case) = fdem::case::from_text_with(name, text, sets) else {
         return false;
     };
     fdem::sample::cost::check(&case).is_ok_and(|c| c.triangles() > SUITE_TRIANGLES)
@@ -295,8 +292,7 @@ fn too_slow_for_the_suite(name: &str, text: &str, sets: &[String]) -> bool {
 /// What `fdem check` and `generate` do before writing: load, validate, build the scene and the
 /// model. Returns the error of an invalid case.
 fn check_in_process(name: &str, text: &str, sets: &[String]) -> Result<(), CaseError> {
-    let (src, raw) = fdem::case::load::parse_raw(Path::new(name), text, sets)?;
-    let case = fdem::case::validate::validate(src, raw)?;
+    let case = fdem::case::from_text_with(name, text, sets)?;
     let cost = fdem::sample::cost::check(&case)?;
     // keep the test fast: the large cases stop at the estimate
     if cost.triangles() > SUITE_TRIANGLES {

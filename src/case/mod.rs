@@ -5,9 +5,9 @@
 //! is in [`defaults`] (and in the key table of `docs/case-format.md`, checked against it).
 
 pub mod defaults;
-pub mod load;
-pub mod raw;
-pub mod validate;
+pub(crate) mod load;
+pub(crate) mod raw;
+pub(crate) mod validate;
 
 use crate::geom::Vec2;
 use std::path::{Path, PathBuf};
@@ -23,7 +23,17 @@ pub fn load(path: &Path, sets: &[String]) -> Result<Case, crate::error::CaseErro
 /// Parses and validates a case held in memory (verification problems, tests); `name` stands in
 /// for the file name in messages and relative paths.
 pub fn from_text(name: &str, text: &str) -> Result<Case, crate::error::CaseError> {
-    let (src, raw) = load::parse_raw(Path::new(name), text, &[])?;
+    from_text_with(name, text, &[])
+}
+
+/// [`from_text`] with `--set KEY=VALUE` overrides applied before validation, as [`load`] applies
+/// them to a file.
+pub fn from_text_with(
+    name: &str,
+    text: &str,
+    sets: &[String],
+) -> Result<Case, crate::error::CaseError> {
+    let (src, raw) = load::parse_raw(Path::new(name), text, sets)?;
     validate::validate(src, raw)
 }
 

@@ -23,10 +23,6 @@ use super::*;
 use crate::error::CaseError;
 use check::Check;
 
-/// Default selective mass scaling of the settle and relax stages (a quantile of the triangles'
-/// time-step limits; see [`crate::solver::inertia`]).
-pub const DEFAULT_PACKING_SELECTIVE: f64 = super::defaults::SELECTIVE_MASS_SCALING.settle;
-
 type R<T> = Result<T, CaseError>;
 
 /// Validates the raw case.
