@@ -13,18 +13,20 @@ use crate::error::{CaseError, Failure};
 use clap::{ArgAction, Args, Parser, Subcommand};
 use std::path::PathBuf;
 
-pub use run::RunArgs;
+pub(crate) use run::RunArgs;
 
+/// The parsed command line of the `fdem` binary (`Cli::parse()`), run by [`execute`].
 #[derive(Parser, Debug)]
 #[command(name = "fdem", version, about = "2-D FEM/DEM for coarse granular materials: sample generation, confined compression", long_about = None)]
 pub struct Cli {
     /// More diagnostics on stderr (-v: info, -vv: debug)
     #[arg(short, long, global = true, action = ArgAction::Count)]
-    pub verbose: u8,
+    pub(crate) verbose: u8,
     #[command(subcommand)]
-    pub command: Command,
+    pub(crate) command: Command,
 }
 
+/// The arguments that name a case: the file, its `--set` overrides and the run options.
 #[derive(Args, Debug, Clone)]
 pub struct CaseArgs {
     /// The case file (TOML)
@@ -47,7 +49,7 @@ pub struct CaseArgs {
 }
 
 #[derive(Subcommand, Debug)]
-pub enum Command {
+pub(crate) enum Command {
     /// Generate the sample and run every stage of the case
     Run(RunArgs),
     /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
