@@ -45,7 +45,7 @@ fn packed() -> &'static Packed {
         let scene = fdem::scene::build(&case).expect("scene");
         let mut s = fdem::solver::build::for_scene(&case, &scene);
         let settle = &case.stages[0];
-        s.set_motion(fdem::protocol::stage::stage_motion(&s, settle));
+        s.set_motion(fdem::protocol::stage_motion(&s, settle));
         let dt = case.solver.safety * fdem::solver::timestep::critical(&s).min();
         let lambda = s.inflation.as_ref().map_or(1.0, |i| i.lambda);
         let steps = 3000u64;
@@ -58,8 +58,8 @@ fn packed() -> &'static Packed {
         let mut paused = false;
         while scale < 1.0 && n < 4 * steps {
             if n.is_multiple_of(10) {
-                paused = fdem::protocol::checks::max_depth_ratio(&s)
-                    > fdem::protocol::settle::GROWTH_PAUSE_DEPTH;
+                paused = fdem::protocol::max_depth_ratio(&s)
+                    > fdem::protocol::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

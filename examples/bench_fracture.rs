@@ -36,7 +36,7 @@ fn main() {
         // the packing stages hold the joints (as `fdem run` does): every joint stays intact and
         // costs a full kernel call in the timed steps (broken joints are skipped)
         s.joint_breakage = false;
-        s.set_motion(fdem::protocol::stage::stage_motion(&s, &case.stages[0]));
+        s.set_motion(fdem::protocol::stage_motion(&s, &case.stages[0]));
         let crit = fdem::solver::timestep::critical(&s);
         let dt = case.solver.safety * crit.min();
         // pack a little: grow the particles from their shrunken size with local damping

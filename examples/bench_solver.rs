@@ -117,7 +117,7 @@ fn main() {
             } else {
                 path.clone()
             };
-            let (stage, st) = fdem::protocol::checkpoint::load_solver(&case, &dir, &mut s)
+            let (stage, st) = fdem::protocol::load_solver(&case, &dir, &mut s)
                 .unwrap_or_else(|e| {
                     eprintln!("bench_solver: {e}");
                     std::process::exit(1)
@@ -126,7 +126,7 @@ fn main() {
             let k = s.mass_scale;
             println!(
                 "checkpoint {} (stage {:?}, step {}): {} triangles ({} on the surface), {} candidate pairs",
-                dir.join(fdem::protocol::checkpoint::FILE).display(),
+                dir.join(fdem::protocol::CHECKPOINT_FILE).display(),
                 case.stages[stage].name,
                 s.step_count,
                 s.active_tris.len(),
@@ -277,7 +277,7 @@ fn main() {
 /// on 2 threads; returns the particle scale reached and the full-size time step.
 fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64) {
     let settle = &case.stages[0];
-    s.set_motion(fdem::protocol::stage::stage_motion(s, settle));
+    s.set_motion(fdem::protocol::stage_motion(s, settle));
     let dt = case.solver.safety * fdem::solver::timestep::critical(s).min();
     // pack: grow the particles (as the settle stage does, without its pauses) with local damping
     let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
@@ -296,8 +296,8 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         let mut paused = false;
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps.is_multiple_of(10) {
-                paused = fdem::protocol::checks::max_depth_ratio(s)
-                    > fdem::protocol::settle::GROWTH_PAUSE_DEPTH;
+                paused = fdem::protocol::max_depth_ratio(s)
+                    > fdem::protocol::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

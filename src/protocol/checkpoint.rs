@@ -21,6 +21,7 @@ use crate::solver::{Pair, Solver};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// The checkpoint's file name in the output folder.
 pub const FILE: &str = "checkpoint.json";
 
 /// Identifies a checkpoint file.

@@ -2,22 +2,27 @@
 //! [`stage::continue_stage`] under its kind's [`stage::Protocol`] (one file per kind), writing
 //! frames, CSV files, checkpoints and `summary.json` through [`crate::io`].
 
-pub mod biaxial;
+pub(crate) mod biaxial;
 mod biaxial_summary;
-pub mod breakage;
-pub mod checkpoint;
-pub mod checks;
-pub mod compress;
+pub(crate) mod breakage;
+pub(crate) mod checkpoint;
+pub(crate) mod checks;
+pub(crate) mod compress;
 mod compress_summary;
-pub mod dynamic;
-pub mod modulus;
-pub mod progress;
-pub mod relax;
-pub mod servo;
-pub mod settle;
-pub mod stage;
+pub(crate) mod dynamic;
+pub(crate) mod modulus;
+pub(crate) mod progress;
+pub(crate) mod relax;
+pub(crate) mod servo;
+pub(crate) mod settle;
+pub(crate) mod stage;
 #[cfg(test)]
 mod stage_tests;
+
+pub use checkpoint::{load_solver, FILE as CHECKPOINT_FILE};
+pub use checks::max_depth_ratio;
+pub use settle::GROWTH_PAUSE_DEPTH;
+pub use stage::stage_motion;
 
 use crate::case::Case;
 use crate::error::Failure;
