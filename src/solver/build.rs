@@ -7,7 +7,7 @@ use crate::model::Model;
 use crate::scene::{BodyKind, Scene};
 
 /// The contact law of a case: penalties and μ = tan(friction angle).
-pub fn contact_law(case: &Case) -> ContactLaw {
+pub(crate) fn contact_law(case: &Case) -> ContactLaw {
     ContactLaw {
         pn: case.contact.normal_penalty,
         pt: case.contact.tangential_penalty,
@@ -17,7 +17,7 @@ pub fn contact_law(case: &Case) -> ContactLaw {
 }
 
 /// μ = tan(`contact.wall_friction_angle`) for pairs with a wall or any kinematic body.
-pub fn wall_friction(case: &Case) -> f64 {
+pub(crate) fn wall_friction(case: &Case) -> f64 {
     case.contact.wall_friction_angle.tan()
 }
 

@@ -51,7 +51,7 @@ impl Solver {
     /// ([`Solver::viscosity_factor`]). Quasi-static stages use it to lengthen the critical time
     /// step by √κ; the caller passes gravity as g/κ so that weights stay true. Kinetic energy is
     /// then that of the scaled inertia.
-    pub fn set_mass_scale(&mut self, kappa: f64) {
+    pub(crate) fn set_mass_scale(&mut self, kappa: f64) {
         let r = kappa / self.mass_scale;
         for m in &mut self.model.mass {
             *m *= r;
@@ -67,7 +67,7 @@ impl Solver {
     /// Selective mass scaling at quantile `q` of the free triangles' time-step limits (see the
     /// module doc), on top of the current uniform scaling; `q = 0` removes it. Deterministic:
     /// the limits are ordered by value, then by triangle.
-    pub fn set_selective_mass(&mut self, q: f64) -> Option<Selective> {
+    pub(crate) fn set_selective_mass(&mut self, q: f64) -> Option<Selective> {
         self.clear_selective_mass();
         if q <= 0.0 || self.active_tris.is_empty() {
             return None;
@@ -114,7 +114,7 @@ impl Solver {
     }
 
     /// Removes selective mass scaling: the nodal masses return to (κ ×) the true ones.
-    pub fn clear_selective_mass(&mut self) {
+    pub(crate) fn clear_selective_mass(&mut self) {
         if let Some(w) = self.weight_mass.take() {
             self.model.mass = w;
         }
@@ -123,7 +123,7 @@ impl Solver {
 
     /// The stage's inertia: uniform κ, then selective scaling at quantile `q` (replacing any
     /// earlier one).
-    pub fn set_inertia(&mut self, kappa: f64, q: f64) -> Option<Selective> {
+    pub(crate) fn set_inertia(&mut self, kappa: f64, q: f64) -> Option<Selective> {
         self.set_mass_scale(kappa);
         self.set_selective_mass(q)
     }

@@ -19,9 +19,9 @@
 //! results are byte-identical for any thread count.
 
 pub mod build;
-pub mod energy;
-pub mod inertia;
-pub mod step;
+pub(crate) mod energy;
+pub(crate) mod inertia;
+pub(crate) mod step;
 pub mod timestep;
 
 use crate::case::Motion;
@@ -33,22 +33,26 @@ use std::time::Duration;
 /// A candidate contact pair and its friction history (slip per ordering and contactor edge).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
+    /// The first triangle (index into the model's triangles).
     pub a: u32,
+    /// The second triangle.
     pub b: u32,
+    /// Tangential slip history (m) per ordering and contactor edge (`docs/theory.md §2.4`).
     pub slip: [f64; 6],
 }
 
 /// The generated particles, for gradual inflation in a settle stage.
 #[derive(Debug, Clone)]
 pub struct Inflation {
+    /// The inflation factor λ: full size is λ × the placed (shrunken) size.
     pub lambda: f64,
     /// Body indices of the particles and their circle centres.
-    pub bodies: Vec<u32>,
-    pub centres: Vec<Vec2>,
+    pub(crate) bodies: Vec<u32>,
+    pub(crate) centres: Vec<Vec2>,
     /// The next scaling is the first (about the circle centres).
-    pub first: bool,
+    pub(crate) first: bool,
     /// Largest current distance of a particle node from its centre (m), for the detection travel.
-    pub max_radius: f64,
+    pub(crate) max_radius: f64,
 }
 
 /// Wall-clock time per phase. A pass that runs two phases side by side splits its wall time
@@ -56,15 +60,20 @@ pub struct Inflation {
 /// nodes, contact = pair kernel and adding its forces, integration = the node update.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Timers {
+    /// CST kernel and the gather of its forces.
     pub element: Duration,
+    /// Contact detection (the grid search).
     pub detection: Duration,
+    /// Pair kernel and the adding of its forces.
     pub contact: Duration,
+    /// The node update.
     pub integration: Duration,
     /// Joint forces and breakage bookkeeping (zero without `[fracture]`).
     pub joint: Duration,
 }
 
 impl Timers {
+    /// The sum of all phases.
     pub fn total(&self) -> Duration {
         self.element + self.detection + self.contact + self.integration + self.joint
     }
@@ -82,7 +91,9 @@ pub struct EnergyLedger {
 /// Settings of the current stage that the step needs.
 #[derive(Debug, Clone, Copy)]
 pub struct StepSettings {
+    /// Time step (s).
     pub dt: f64,
+    /// Gravity (m/s²) as applied to the (possibly mass-scaled) nodal masses.
     pub gravity: Vec2,
     /// Accumulate viscous dissipation and work every step (needed for energy.csv).
     pub track_energy: bool,
@@ -97,37 +108,47 @@ pub struct StepSettings {
     pub local_damping: f64,
 }
 
+/// The explicit solver: the model, the contact law, the candidate pairs and the run-time state of
+/// the current stage; [`Solver::step`] advances it by one time step.
 pub struct Solver {
+    /// The mesh and its state (positions, velocities, forces, masses).
     pub model: Model,
+    /// The contact law of every pair (penalties, friction).
     pub law: ContactLaw,
     /// Coulomb μ of pairs with a kinematic body (a wall): `contact.wall_friction_angle`; equal
     /// to `law.mu` unless the case asks otherwise.
-    pub wall_mu: f64,
+    pub(crate) wall_mu: f64,
     /// Current motion of each body (the stage's overrides applied).
-    pub motion: Vec<Motion>,
+    pub(crate) motion: Vec<Motion>,
     /// `kinematic[body]`: motion prescribed (fixed or velocity): no internal forces, no integration.
-    pub kinematic: Vec<bool>,
+    pub(crate) kinematic: Vec<bool>,
     /// Triangles whose internal forces are computed (those of free bodies), ascending.
     pub active_tris: Vec<u32>,
     /// Nodes integrated by Newton's law (of free bodies), ascending.
-    pub free_nodes: Vec<u32>,
+    pub(crate) free_nodes: Vec<u32>,
+    /// Candidate contact pairs of the last detection, in a fixed order.
     pub pairs: Vec<Pair>,
     /// Detection buffer (m) and the travel accumulated since the last detection.
-    pub buffer: f64,
-    pub travel: f64,
+    pub(crate) buffer: f64,
+    pub(crate) travel: f64,
+    /// Contact detections run so far.
     pub detections: u64,
-    pub time: f64,
+    pub(crate) time: f64,
+    /// Steps taken so far.
     pub step_count: u64,
+    /// Accumulated work and dissipation (J/m).
     pub ledger: EnergyLedger,
+    /// Wall-clock time per phase.
     pub timers: Timers,
     /// Deepest penetration seen in the last step (m) and its pair.
-    pub max_depth: f64,
-    pub max_depth_pair: Option<(u32, u32)>,
-    /// First inverted element of the last step, if any.
+    pub(crate) max_depth: f64,
+    pub(crate) max_depth_pair: Option<(u32, u32)>,
+    /// The generated particles' inflation (`None`: no generated sample).
     pub inflation: Option<Inflation>,
     /// Energy terms measured by the last step with `measure` set, and the time they belong to.
-    pub last_energy: Option<(f64, energy::EnergyRow)>,
-    pub inverted: Option<(u32, f64)>,
+    pub(crate) last_energy: Option<(f64, energy::EnergyRow)>,
+    /// First inverted element of the last step, if any.
+    pub(crate) inverted: Option<(u32, f64)>,
     /// Use the surface-aware contact potential (zero on body outlines only, no force valleys at
     /// inner edges: robust for the deep overlaps of packing) instead of Munjiza's per-triangle one.
     pub surface_potential: bool,
@@ -139,10 +160,10 @@ pub struct Solver {
     /// Selective mass scaling of the current stage ([`inertia`]): each triangle's density factor
     /// (empty: none) and the nodal masses that gravity acts on (κ × the true ones; `None` while
     /// they equal `model.mass`).
-    pub tri_mass_factor: Vec<f64>,
-    pub weight_mass: Option<Vec<f64>>,
+    pub(crate) tri_mass_factor: Vec<f64>,
+    pub(crate) weight_mass: Option<Vec<f64>>,
     /// Each body's diameter (largest extent of its initial mesh), for relative overlaps.
-    pub body_diameter: Vec<f64>,
+    pub(crate) body_diameter: Vec<f64>,
     /// Node → (active element × 3 + local node) lists (CSR), for the deterministic parallel
     /// gather of element forces; rebuilt with the motions.
     pub(crate) gather_ptr: Vec<u32>,
@@ -155,13 +176,14 @@ pub struct Solver {
     pub(crate) joint_f: Vec<[Vec2; 4]>,
     /// Joints broken so far by the solver (for the progress of a run; the joint states hold the
     /// truth).
-    pub joints_broken: u64,
+    pub(crate) joints_broken: u64,
     /// Joints soften and break (true), or hold elastically with the initial stiffness p/h and
     /// no damage (false: the packing stages).
     pub joint_breakage: bool,
 }
 
 impl Solver {
+    /// A solver of `model` under `law`, with the bodies' own motions and no pairs yet.
     pub fn new(model: Model, law: ContactLaw) -> Solver {
         let motion: Vec<Motion> = model.bodies.iter().map(|b| b.motion).collect();
         let h_min = model
@@ -272,7 +294,7 @@ impl Solver {
     }
 
     /// Moves every node of a body (and its reference) rigidly by `d`.
-    pub fn translate_body(&mut self, body: usize, d: Vec2) {
+    pub(crate) fn translate_body(&mut self, body: usize, d: Vec2) {
         let r = self.model.bodies[body].nodes.clone();
         for n in r {
             let x = &mut self.model.x[n as usize];
@@ -382,7 +404,7 @@ impl Solver {
 
     /// The joint law in force: the case's, or, while breakage is off, the same penalty with
     /// strengths so high that the joints stay on their initial linear branch (σ = (p/h)·o).
-    pub fn joint_law(&self) -> Option<crate::fracture::JointLaw> {
+    pub(crate) fn joint_law(&self) -> Option<crate::fracture::JointLaw> {
         let fr = self.model.fracture.as_ref()?;
         let mut law = fr.law;
         if !self.joint_breakage {
@@ -393,7 +415,7 @@ impl Solver {
     }
 
     /// Zeroes the velocity of every free node; the kinetic energy removed counts as dissipated.
-    pub fn reset_velocities(&mut self) {
+    pub(crate) fn reset_velocities(&mut self) {
         let ke = energy::kinetic(self);
         self.ledger.dissipated += ke;
         for &n in &self.free_nodes {
@@ -403,7 +425,7 @@ impl Solver {
 
     /// Total contact force that other bodies exert on each body (N per m): the sum of the nodal
     /// forces of the last step over the body's nodes (internal forces sum to zero over a body).
-    pub fn body_forces(&self) -> Vec<Vec2> {
+    pub(crate) fn body_forces(&self) -> Vec<Vec2> {
         self.model
             .bodies
             .iter()

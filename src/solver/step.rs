@@ -280,7 +280,7 @@ impl Solver {
     }
 
     /// Rebuilds the candidate pairs; friction history carries over for pairs that persist.
-    pub fn detect(&mut self) {
+    pub(crate) fn detect(&mut self) {
         let m = &self.model;
         let same_body = m
             .fracture

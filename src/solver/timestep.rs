@@ -13,6 +13,7 @@ use super::Solver;
 use crate::fem::timestep as ts;
 use crate::geom;
 
+/// The critical time steps (s) of the current model, per limit (`docs/theory.md §5.2`).
 #[derive(Debug, Clone, Copy)]
 pub struct Critical {
     /// Smallest element limit.
@@ -34,6 +35,7 @@ impl Critical {
     }
 }
 
+/// The critical time steps of `s` under its current motions and mass scaling.
 pub fn critical(s: &Solver) -> Critical {
     let m = &s.model;
     let mut c = Critical {
@@ -74,7 +76,7 @@ pub fn critical(s: &Solver) -> Critical {
 /// $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ (docs/theory.md §5.2). The highest rate of a node held by both
 /// springs is at most $\sqrt{ω_e^2 + ω_c^2}$ (the Rayleigh quotient of a sum), with $ω = 2/Δt$;
 /// `element` alone where `contact` is infinite, 0 where `element` is (degenerate).
-pub fn combined(element: f64, contact: f64) -> f64 {
+pub(crate) fn combined(element: f64, contact: f64) -> f64 {
     if element <= 0.0 || contact <= 0.0 {
         return 0.0;
     }
@@ -83,7 +85,7 @@ pub fn combined(element: f64, contact: f64) -> f64 {
 
 /// A triangle's element limit (damped) and contact limit (infinite off the surface), with the
 /// stage's uniform mass scaling and the triangle's selective density factor.
-pub fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
+pub(crate) fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
     let m = &s.model;
     let mat = &m.materials[m.tri_mat[t] as usize];
     let rho = mat.density * s.mass_scale * s.tri_mass_factor.get(t).copied().unwrap_or(1.0);
