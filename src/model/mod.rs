@@ -19,20 +19,19 @@ use std::ops::Range;
 /// Per-material constants the hot loop needs.
 #[derive(Debug, Clone, Copy)]
 pub struct MaterialParams {
+    /// Lamé constants λ, μ (Pa) of the material's plane idealisation (`docs/theory.md §1.2`).
     pub lame: Lame,
     /// viscous coefficient η (Pa·s)
     pub eta: f64,
-    pub density: f64,
-    pub young: f64,
+    pub(crate) density: f64,
 }
 
 #[derive(Debug, Clone)]
-pub struct BodyInfo {
+pub(crate) struct BodyInfo {
     pub name: String,
     /// `particle` id of the output (walls negative).
     pub id: i32,
     pub kind: BodyKind,
-    pub material: u16,
     /// The body's own motion (a stage may override it).
     pub motion: Motion,
     pub nodes: Range<u32>,
@@ -40,48 +39,54 @@ pub struct BodyInfo {
     pub mass: f64,
 }
 
+/// The mesh of every body and its state, as flat arrays indexed by node and by triangle.
 #[derive(Debug, Clone)]
 pub struct Model {
     // ---- nodes
+    /// Current node positions (m).
     pub x: Vec<Vec2>,
     /// Positions at the start of the run (displacement = x − x_ref).
-    pub x_ref: Vec<Vec2>,
+    pub(crate) x_ref: Vec<Vec2>,
+    /// Node velocities (m/s).
     pub v: Vec<Vec2>,
+    /// Node forces of the last step (N per m of thickness).
     pub f: Vec<Vec2>,
-    pub mass: Vec<f64>,
-    pub node_body: Vec<u32>,
+    pub(crate) mass: Vec<f64>,
+    pub(crate) node_body: Vec<u32>,
     // ---- triangles
-    pub tri: Vec<[u32; 3]>,
-    /// Inverse initial edge matrix X̂⁻¹ (row-major).
+    pub(crate) tri: Vec<[u32; 3]>,
+    /// Inverse initial edge matrix X̂⁻¹ (row-major, 1/m; `docs/theory.md §1.1`).
     pub inv_x0: Vec<[f64; 4]>,
-    pub a0: Vec<f64>,
-    pub tri_body: Vec<u32>,
+    pub(crate) a0: Vec<f64>,
+    pub(crate) tri_body: Vec<u32>,
     /// Material of each triangle (index into `materials`).
     pub tri_mat: Vec<u16>,
     /// Triangles with at least one edge on the body's boundary, ascending.
     pub surface: Vec<u32>,
     /// Bit k set: local edge k (nodes k, k+1) lies on the boundary.
-    pub surface_edges: Vec<u8>,
+    pub(crate) surface_edges: Vec<u8>,
     /// The triangle has a node on its body's outline that none of its own boundary edges
     /// touches (a fan apex on a coarse polygon mesh, or a thin wall meshed across its thickness;
     /// from the initial mesh): see [`Model::potential_mask`].
-    pub apex_on_outline: Vec<bool>,
+    pub(crate) apex_on_outline: Vec<bool>,
     // ---- bodies and materials
-    pub bodies: Vec<BodyInfo>,
+    pub(crate) bodies: Vec<BodyInfo>,
+    /// Per-material constants, indexed by `tri_mat`.
     pub materials: Vec<MaterialParams>,
     // ---- fracture (issue 5): `None` without `[fracture]`, and then nothing else changes
+    /// The joints and their states (`None` without `[fracture]`).
     pub fracture: Option<Fracture>,
 }
 
 /// Whether a scene body gets joints when `[fracture]` is on: every free body that is not a
 /// wall (the generated particles and free `[[body]]`s; walls and bodies with prescribed motion
 /// stay continuous).
-pub fn breakable(kind: BodyKind, motion: Motion) -> bool {
+pub(crate) fn breakable(kind: BodyKind, motion: Motion) -> bool {
     kind != BodyKind::Wall && motion == Motion::Free
 }
 
 /// The joint law of a case's `[fracture]` table.
-pub fn joint_law(f: &crate::case::FractureSpec) -> JointLaw {
+pub(crate) fn joint_law(f: &crate::case::FractureSpec) -> JointLaw {
     JointLaw {
         ft: f.tensile_strength,
         cohesion: f.cohesion,
@@ -93,6 +98,8 @@ pub fn joint_law(f: &crate::case::FractureSpec) -> JointLaw {
 }
 
 impl Model {
+    /// The model of a case's built scene: nodes and triangles body by body, lumped masses, the
+    /// contact surface, and the joints with `[fracture]`.
     pub fn from_scene(case: &Case, scene: &Scene) -> Model {
         let materials: Vec<MaterialParams> = case
             .materials
@@ -104,7 +111,6 @@ impl Model {
                 },
                 eta: m.damping,
                 density: m.density,
-                young: m.young,
             })
             .collect();
         let nt = scene.triangles();
@@ -200,7 +206,6 @@ impl Model {
                 name: b.name.clone(),
                 id: b.id,
                 kind: b.kind,
-                material: b.material as u16,
                 motion: b.motion,
                 nodes: n0..m.x.len() as u32,
                 tris: t0..m.tri.len() as u32,
@@ -225,7 +230,7 @@ impl Model {
 
     /// After joints broke (or on resume): broken faces become boundary edges, their triangles
     /// join the contact surface; fragments are relabelled.
-    pub fn refresh_fracture(&mut self) {
+    pub(crate) fn refresh_fracture(&mut self) {
         if let Some(fr) = self.fracture.as_mut() {
             fr.refresh(&mut self.surface_edges, &mut self.surface);
         }
@@ -239,7 +244,7 @@ impl Model {
     /// a jump of the full triangle's height in the potential (huge forces, and the overlap depth
     /// of the whole triangle).
     #[inline]
-    pub fn potential_mask(&self, t: usize) -> u8 {
+    pub(crate) fn potential_mask(&self, t: usize) -> u8 {
         if self.apex_on_outline[t] {
             0b111
         } else {
@@ -247,6 +252,7 @@ impl Model {
         }
     }
 
+    /// The current positions of triangle `t`'s three nodes.
     pub fn tri_x(&self, t: usize) -> [Vec2; 3] {
         let n = self.tri[t];
         [
@@ -255,6 +261,7 @@ impl Model {
             self.x[n[2] as usize],
         ]
     }
+    /// The velocities of triangle `t`'s three nodes.
     pub fn tri_v(&self, t: usize) -> [Vec2; 3] {
         let n = self.tri[t];
         [
@@ -263,7 +270,7 @@ impl Model {
             self.v[n[2] as usize],
         ]
     }
-    pub fn body_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn body_index(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
     }
 }
