@@ -234,7 +234,8 @@ fn normal_both_masked(
 /// Frictionless normal forces of the masked potential (module docs), **added** into `fa`, `fb`
 /// (N/m); `ma`, `mb`: boundary-edge masks (bit $k$: edge $k\to k+1$ on the outline).
 /// Returns whether any force acted. Exactly $-\partial E/\partial x$ of [`pair_energy_masked`];
-/// masks `0b111` give [`super::normal_forces`].
+/// masks `0b111` give [`super::normal_forces`]. The tests' reference, as `normal_forces`.
+#[cfg(test)]
 pub fn normal_forces_masked(
     xa: &[Vec2; 3],
     ma: u8,

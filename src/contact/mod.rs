@@ -11,10 +11,10 @@
 //! Every kernel is a pure function over fixed arrays (no allocation, no panics) that **adds** its
 //! forces to the caller's accumulators. Units are per unit thickness: forces N/m, energies J/m.
 
-pub mod broad;
-pub mod friction;
-pub mod masked;
-pub mod potential;
+pub(crate) mod broad;
+pub(crate) mod friction;
+pub(crate) mod masked;
+pub(crate) mod potential;
 
 #[cfg(test)]
 mod masked_tests;
@@ -22,8 +22,10 @@ mod masked_tests;
 mod tests;
 
 pub use friction::pair_forces;
-pub use masked::{normal_forces_masked, pair_energy_masked, pair_forces_masked};
-pub use potential::{normal_forces, pair_energy};
+pub(crate) use masked::{pair_energy_masked, pair_forces_masked};
+pub(crate) use potential::pair_energy;
+#[cfg(test)]
+pub(crate) use {masked::normal_forces_masked, potential::normal_forces};
 
 /// How the tangential penalty `pt` becomes a spring (docs/theory.md §2.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -40,9 +42,13 @@ pub enum TangentialModel {
 /// `model`.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactLaw {
+    /// Normal penalty (Pa).
     pub pn: f64,
+    /// Tangential penalty (Pa, or Pa/m² for [`TangentialModel::Y2d`]).
     pub pt: f64,
+    /// Coulomb friction coefficient μ (–).
     pub mu: f64,
+    /// How `pt` becomes a spring.
     pub model: TangentialModel,
 }
 

@@ -374,7 +374,9 @@ pub(crate) fn normal_both(g: &PairGeom, pn: f64, fa: &mut [Vec2; 3], fb: &mut [V
 /// Frictionless normal contact forces of both orderings, **added** into `fa`, `fb` (N/m).
 /// Returns whether any force acted (some clipped edge with $\int\varphi\,ds > 0$).
 ///
-/// These forces are exactly $-\partial E/\partial x$ of [`pair_energy`] (module docs).
+/// These forces are exactly $-\partial E/\partial x$ of [`pair_energy`] (module docs). The
+/// tests' reference: the solver runs the friction kernel, which includes them.
+#[cfg(test)]
 pub fn normal_forces(
     xa: &[Vec2; 3],
     xb: &[Vec2; 3],
