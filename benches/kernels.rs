@@ -19,7 +19,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use fdem::contact::pair_forces;
-use fdem::fracture::joint::{joint_forces, JointLaw, JointState};
+use fdem::fracture::{joint_forces, JointLaw, JointState};
 use fdem::geom::Vec2;
 use fdem::solver::{Solver, StepSettings};
 use std::hint::black_box;
@@ -209,7 +209,7 @@ fn bench_cst(c: &mut Criterion) {
             let mut acc = 0.0;
             for (x, v, inv, lame, eta) in &tris {
                 if let Ok(f) =
-                    fdem::fem::element::internal_forces(black_box(x), v, inv, *lame, *eta)
+                    fdem::fem::internal_forces(black_box(x), v, inv, *lame, *eta)
                 {
                     acc += f[0][0] + f[2][1];
                 }
@@ -223,7 +223,7 @@ fn bench_cst(c: &mut Criterion) {
             let mut acc = 0.0;
             for q in tris.chunks_exact(2) {
                 let (a, c) = (&q[0], &q[1]);
-                let (f, p, _) = fdem::fem::element::internal_forces_x2(
+                let (f, p, _) = fdem::fem::internal_forces_x2(
                     [black_box(&a.0), black_box(&c.0)],
                     [&a.1, &c.1],
                     [&a.2, &c.2],

@@ -28,6 +28,7 @@ use crate::geom::Vec2;
 /// An element whose Jacobian $J = \det F$ is not positive (inverted or degenerate) or not finite.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inverted {
+    /// The offending Jacobian $J = \det F$ (–).
     pub jacobian: f64,
 }
 
@@ -311,8 +312,8 @@ pub fn strain_energy(x: &[Vec2; 3], inv_x0: &[f64; 4], a0: f64, lame: Lame) -> f
 /// Viscous dissipation rate of the element (W per m thickness): $A\,\eta\,D{:}D$ with the
 /// current area $A = J A_0$ and $D{:}D = D_{xx}^2 + D_{yy}^2 + 2D_{xy}^2$.
 ///
-/// Meaningless (negative area) for an inverted element.
-#[inline]
+/// Meaningless (negative area) for an inverted element. The tests' check of the viscous forces.
+#[cfg(test)]
 pub fn viscous_power(x: &[Vec2; 3], v: &[Vec2; 3], inv_x0: &[f64; 4], a0: f64, eta: f64) -> f64 {
     let (f, xh) = deformation(x, inv_x0);
     let d = rate_of_deformation(v, &xh);

@@ -6,18 +6,17 @@
 //!
 //! All kernels are pure functions over small fixed arrays: no allocation, no panics.
 
-pub mod element;
-pub mod timestep;
+pub(crate) mod element;
+pub(crate) mod timestep;
 
-pub use element::{
-    internal_forces, nodal_forces, reference, strain_energy, stress, viscous_power, Inverted,
-};
-pub use timestep::{contact_critical_dt, element_limit};
+pub use element::{internal_forces, internal_forces_x2, Inverted};
 
 /// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of docs/theory.md §1.2(a).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lame {
+    /// First Lamé constant λ (Pa).
     pub lambda: f64,
+    /// Shear modulus μ (Pa).
     pub mu: f64,
 }
 
