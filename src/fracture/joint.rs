@@ -125,7 +125,8 @@ pub const Z_INTEGRAL: f64 = 0.386_307_294_743_942_7;
 
 /// Softening curve `z(D) = [1 − ((a+b−1)/(a+b)) exp(D (a+cb)/((a+b)(1−a−b)))] [a(1−D) + b(1−D)^c]`
 /// with a = 0.63, b = 1.8, c = 6; `z(0) = 1`, `z(1) = 0`, decreasing. `D` is clamped to [0, 1].
-#[inline]
+/// The kernel evaluates it through `z_with_exp`; this form is the tests' reference.
+#[cfg(test)]
 pub fn softening_z(d: f64) -> f64 {
     if d <= 0.0 {
         return 1.0;
@@ -144,7 +145,8 @@ fn z_with_exp(d: f64, ex: f64) -> f64 {
 
 /// `Z(D) = ∫₀ᴰ z(x) dx` in closed form (c = 6 is an integer): with `u = 1 − x` and
 /// `P = a u + b u⁶`, `∫P = −a u²/2 − b u⁷/7` and `∫P e^{βx} = e^{βx} Σₖ (dᵏP/duᵏ)/β^{k+1}`.
-/// `D` is clamped to [0, 1].
+/// `D` is clamped to [0, 1]. The kernel uses `integral_with_exp`; this form is the tests'.
+#[cfg(test)]
 pub fn softening_integral(d: f64) -> f64 {
     if d <= 0.0 {
         return 0.0;

@@ -5,11 +5,9 @@
 //! * [`joint::joint_critical_dt`] — the joint's contribution to the explicit time-step limit;
 //! * [`joint::softening_z`], [`joint::softening_integral`] — the softening curve z(D) and ∫₀ᴰ z.
 
-pub mod joint;
-pub mod network;
+pub(crate) mod joint;
+pub(crate) mod network;
 
-pub use joint::{
-    joint_critical_dt, joint_energy, joint_forces, softening_integral, softening_z, FailureMode,
-    JointLaw, JointOutcome, JointState, Z_INTEGRAL,
-};
+pub use joint::{joint_forces, FailureMode, JointLaw, JointOutcome, JointState};
+pub(crate) use joint::{joint_critical_dt, joint_energy};
 pub use network::Fracture;

@@ -23,33 +23,35 @@ use crate::geom::Vec2;
 /// No joint on this triangle edge.
 pub const NO_JOINT: u32 = u32::MAX;
 
+/// The joints of every breakable body, their states, and the fragments they bound
+/// (`docs/theory.md §4`).
 #[derive(Debug, Clone)]
 pub struct Fracture {
-    pub law: JointLaw,
+    pub(crate) law: JointLaw,
     /// Nodes `[i0, i1, i2, i3]` of each joint.
-    pub nodes: Vec<[u32; 4]>,
+    pub(crate) nodes: Vec<[u32; 4]>,
     /// Triangles A (face i0–i1) and B (face i3–i2), and the local edge of each.
-    pub tris: Vec<[u32; 2]>,
-    pub edges: Vec<[u8; 2]>,
+    pub(crate) tris: Vec<[u32; 2]>,
+    pub(crate) edges: Vec<[u8; 2]>,
     /// Body of each joint.
-    pub body: Vec<u32>,
-    pub state: Vec<JointState>,
+    pub(crate) body: Vec<u32>,
+    pub(crate) state: Vec<JointState>,
     /// Per triangle: the joint on local edge k, or [`NO_JOINT`].
-    pub tri_joints: Vec<[u32; 3]>,
+    pub(crate) tri_joints: Vec<[u32; 3]>,
     /// Per triangle: some face of it is a broken joint.
-    pub cracked: Vec<bool>,
+    pub(crate) cracked: Vec<bool>,
     /// Per triangle: its fragment (connected by intact joints; = the smallest triangle id of it).
-    pub fragment: Vec<u32>,
+    pub(crate) fragment: Vec<u32>,
     /// Bodies with joints (breakable), ascending.
-    pub breakable: Vec<u32>,
+    pub(crate) breakable: Vec<u32>,
     /// Initial fragment label: the triangle itself in a breakable body, the body's first
     /// triangle otherwise (so a body without joints is one fragment).
-    pub group0: Vec<u32>,
+    pub(crate) group0: Vec<u32>,
     /// Boundary-edge masks of the unbroken mesh (to rebuild the surface from the joint states).
-    pub base_edges: Vec<u8>,
+    pub(crate) base_edges: Vec<u8>,
     /// Node → (joint × 4 + local node) lists (CSR), for the deterministic gather of joint forces.
-    pub gather_ptr: Vec<u32>,
-    pub gather: Vec<u32>,
+    pub(crate) gather_ptr: Vec<u32>,
+    pub(crate) gather: Vec<u32>,
 }
 
 /// One breakable body's split mesh and its joints, in body-local numbering.
@@ -108,7 +110,7 @@ pub fn split(nodes: &[Vec2], tris: &[[u32; 3]]) -> Split {
 
 impl Fracture {
     /// An empty network for a model of `nt` triangles (joints are added body by body).
-    pub fn new(law: JointLaw, nt: usize) -> Fracture {
+    pub(crate) fn new(law: JointLaw, nt: usize) -> Fracture {
         Fracture {
             law,
             nodes: Vec::new(),
@@ -128,7 +130,7 @@ impl Fracture {
     }
 
     /// Adds a body's joints (`n0`, `t0`: its first node and triangle in the model).
-    pub fn add_body(&mut self, body: u32, n0: u32, t0: u32, sp: &Split) {
+    pub(crate) fn add_body(&mut self, body: u32, n0: u32, t0: u32, sp: &Split) {
         self.breakable.push(body);
         for (nodes, tris, edges) in &sp.joints {
             let j = self.nodes.len() as u32;
@@ -144,7 +146,7 @@ impl Fracture {
     }
 
     /// Builds the force-gather lists once all bodies are added (`nn` nodes in the model).
-    pub fn finish(&mut self, nn: usize, base_edges: &[u8], tri_body: &[u32]) {
+    pub(crate) fn finish(&mut self, nn: usize, base_edges: &[u8], tri_body: &[u32]) {
         self.base_edges = base_edges.to_vec();
         let nb = tri_body.iter().map(|&b| b as usize + 1).max().unwrap_or(0);
         let mut first = vec![u32::MAX; nb];
@@ -187,16 +189,14 @@ impl Fracture {
         self.refresh_fragments();
     }
 
-    pub fn len(&self) -> usize {
+    /// Number of joints.
+    pub(crate) fn len(&self) -> usize {
         self.nodes.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
     }
 
     /// Recomputes the boundary-edge masks, the surface list, the cracked flags and the fragments
     /// from the joint states (deterministic; called after a joint breaks and on resume).
-    pub fn refresh(&mut self, surface_edges: &mut [u8], surface: &mut Vec<u32>) {
+    pub(crate) fn refresh(&mut self, surface_edges: &mut [u8], surface: &mut Vec<u32>) {
         surface_edges.copy_from_slice(&self.base_edges);
         self.cracked.fill(false);
         for (j, st) in self.state.iter().enumerate() {
@@ -246,7 +246,7 @@ impl Fracture {
     /// Whether two triangles of the same body may be in contact: different fragments, or both
     /// cracked with no intact joint between them.
     #[inline]
-    pub fn same_body_contact(&self, a: u32, b: u32) -> bool {
+    pub(crate) fn same_body_contact(&self, a: u32, b: u32) -> bool {
         let (a, b) = (a as usize, b as usize);
         if self.fragment[a] != self.fragment[b] {
             return true;
@@ -266,7 +266,7 @@ impl Fracture {
     }
 
     /// Broken joints by failure mode: (I, II, mixed).
-    pub fn broken_by_mode(&self) -> (usize, usize, usize) {
+    pub(crate) fn broken_by_mode(&self) -> (usize, usize, usize) {
         let mut c = (0, 0, 0);
         for st in self.state.iter().filter(|s| s.broken) {
             match st.mode {
@@ -278,12 +278,13 @@ impl Fracture {
         c
     }
 
+    /// Number of broken joints.
     pub fn broken_count(&self) -> usize {
         self.state.iter().filter(|s| s.broken).count()
     }
 
     /// Per triangle: the fraction of its joints that are broken (0 for triangles without joints).
-    pub fn broken_fraction(&self) -> Vec<f64> {
+    pub(crate) fn broken_fraction(&self) -> Vec<f64> {
         self.tri_joints
             .iter()
             .map(|js| {
@@ -307,7 +308,7 @@ impl Fracture {
 
     /// Areas of the fragments of the breakable bodies (one entry per fragment, in order of
     /// their label), from the triangles' reference areas `a0`.
-    pub fn fragment_areas(&self, tri_body: &[u32], a0: &[f64]) -> Vec<f64> {
+    pub(crate) fn fragment_areas(&self, tri_body: &[u32], a0: &[f64]) -> Vec<f64> {
         let mut breakable =
             vec![false; tri_body.iter().map(|&b| b as usize + 1).max().unwrap_or(0)];
         for &b in &self.breakable {
