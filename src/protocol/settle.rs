@@ -38,7 +38,7 @@ pub struct Settle {
 
 /// The step while the particles grow, from the critical step of the current (scaled) geometry.
 /// It does not simply scale with the size: an element's $\omega$ falls as $1/s$ but its viscous
-/// rate $c$ as $1/s^2$ ([`crate::fem::element_limit`], `docs/theory.md` §5.2), so the limit of a
+/// rate $c$ as $1/s^2$ ([`crate::fem::timestep::element_limit`], `docs/theory.md` §5.2), so the limit of a
 /// heavily damped triangle falls as $s^2$ (at a fifth of the size, 25× shorter instead of 5×).
 fn growth_dt(case: &Case, s: &Solver, stage: &Stage, full: f64) -> f64 {
     let crit = timestep::critical(s).min();

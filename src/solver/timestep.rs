@@ -1,6 +1,6 @@
 //! The critical time step of the current model (docs/theory.md §5.2): the smallest over the free bodies'
 //! triangles of the element limit $Δt_e$ (the exact stability limit of each damped lumped-mass
-//! triangle, [`crate::fem::element_limit`]), combined on surface triangles with the contact limit
+//! triangle, [`crate::fem::timestep::element_limit`]), combined on surface triangles with the contact limit
 //! $Δt_c = h\sqrt{ρ/p_n}$ as $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ ([`combined`]): a surface node feels
 //! the element's stiffness and the contact's at once, and the measured limit of a triangle in
 //! contact lies below both alone when they are close (0.92–0.995 × the smaller at p_n = E, the

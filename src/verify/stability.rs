@@ -4,7 +4,7 @@
 //! all its modes, is run by the solver at Δt = f × its critical step for 4,000 steps;
 //! the run is unstable when the kinetic energy grows by 10⁶ or turns NaN. Bisection on f gives
 //! the measured limit, expected to be 1: the element limit is exact without damping and at most
-//! 1.7 % on the safe side with it ([`crate::fem::element_limit`]), so the measured ratio must lie
+//! 1.7 % on the safe side with it ([`crate::fem::timestep::element_limit`]), so the measured ratio must lie
 //! in [1, 1.02] (the row's expected value is 1.01 at a tolerance of 1 %). Sizes and viscosities
 //! take the damping ratio η/(2h√(Eρ)) from 0 to 0.56.
 //! (The older estimate h_min/c_p · (√(1+ξ²) − ξ) lies above the true limit: by the amplification
