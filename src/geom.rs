@@ -5,38 +5,44 @@
 /// A 2-D point or vector, `[x, y]`.
 pub type Vec2 = [f64; 2];
 
+/// `a − b`.
 #[inline]
-pub fn sub(a: Vec2, b: Vec2) -> Vec2 {
+pub(crate) fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]
 }
+/// `a + b`.
 #[inline]
-pub fn add(a: Vec2, b: Vec2) -> Vec2 {
+pub(crate) fn add(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] + b[0], a[1] + b[1]]
 }
+/// `s·a`.
 #[inline]
-pub fn scale(a: Vec2, s: f64) -> Vec2 {
+pub(crate) fn scale(a: Vec2, s: f64) -> Vec2 {
     [a[0] * s, a[1] * s]
 }
+/// Dot product `a · b`.
 #[inline]
-pub fn dot(a: Vec2, b: Vec2) -> f64 {
+pub(crate) fn dot(a: Vec2, b: Vec2) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
 /// z-component of the cross product `a × b`.
 #[inline]
-pub fn cross(a: Vec2, b: Vec2) -> f64 {
+pub(crate) fn cross(a: Vec2, b: Vec2) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
+/// Euclidean length `|a|`.
 #[inline]
-pub fn norm(a: Vec2) -> f64 {
+pub(crate) fn norm(a: Vec2) -> f64 {
     dot(a, a).sqrt()
 }
+/// Distance `|a − b|`.
 #[inline]
-pub fn dist(a: Vec2, b: Vec2) -> f64 {
+pub(crate) fn dist(a: Vec2, b: Vec2) -> f64 {
     norm(sub(a, b))
 }
 
 /// Signed area of a polygon (shoelace formula): positive when counter-clockwise.
-pub fn signed_area(p: &[Vec2]) -> f64 {
+pub(crate) fn signed_area(p: &[Vec2]) -> f64 {
     let n = p.len();
     let mut s = 0.0;
     for i in 0..n {
@@ -46,7 +52,7 @@ pub fn signed_area(p: &[Vec2]) -> f64 {
 }
 
 /// Area centroid of a simple polygon.
-pub fn centroid(p: &[Vec2]) -> Vec2 {
+pub(crate) fn centroid(p: &[Vec2]) -> Vec2 {
     let n = p.len();
     let (mut cx, mut cy, mut a2) = (0.0, 0.0, 0.0);
     for i in 0..n {
@@ -61,19 +67,19 @@ pub fn centroid(p: &[Vec2]) -> Vec2 {
 
 /// Signed area of the triangle (a, b, c): positive when counter-clockwise.
 #[inline]
-pub fn tri_area(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+pub(crate) fn tri_area(a: Vec2, b: Vec2, c: Vec2) -> f64 {
     0.5 * cross(sub(b, a), sub(c, a))
 }
 
 /// Smallest altitude of the triangle (a, b, c): twice its area over its longest edge.
-pub fn min_altitude(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+pub(crate) fn min_altitude(a: Vec2, b: Vec2, c: Vec2) -> f64 {
     let l = dist(a, b).max(dist(b, c)).max(dist(c, a));
     2.0 * tri_area(a, b, c).abs() / l
 }
 
 /// Robust orientation of (a, b, c): > 0 counter-clockwise, < 0 clockwise, 0 collinear
 /// (Shewchuk's adaptive predicate via spade's re-export of `robust`).
-pub fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
+pub(crate) fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
     use robust::{orient2d, Coord};
     orient2d(
         Coord { x: a[0], y: a[1] },
@@ -82,8 +88,10 @@ pub fn orient(a: Vec2, b: Vec2, c: Vec2) -> f64 {
     )
 }
 
-/// True when every turn of the closed polygon is strictly counter-clockwise (convex, CCW).
-pub fn is_convex_ccw(p: &[Vec2]) -> bool {
+/// True when every turn of the closed polygon is strictly counter-clockwise (convex, CCW). The
+/// tests' check of the generated polygons.
+#[cfg(test)]
+pub(crate) fn is_convex_ccw(p: &[Vec2]) -> bool {
     let n = p.len();
     n >= 3 && (0..n).all(|i| orient(p[i], p[(i + 1) % n], p[(i + 2) % n]) > 0.0)
 }
@@ -113,7 +121,7 @@ fn segments_intersect(p1: Vec2, p2: Vec2, q1: Vec2, q2: Vec2) -> bool {
 
 /// Finds a pair of non-adjacent edges that intersect, or a repeated vertex: `Some((i, j))` with
 /// edge `i` = `p[i]→p[i+1]`. `None` means the polygon is simple. O(n²); polygons here are small.
-pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
+pub(crate) fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     let n = p.len();
     for i in 0..n {
         for j in (i + 1)..n {
@@ -138,13 +146,13 @@ pub fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
 }
 
 /// Area of the intersection of two counter-clockwise triangles (Sutherland–Hodgman clipping).
-pub fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
+pub(crate) fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
     triangle_overlap(a, b).0
 }
 
 /// Effective depth of the overlap of two triangles, 2·area / perimeter of the intersection: the
 /// depth δ of a thin sliver δ × ℓ, and the size of a small corner-in-corner region.
-pub fn overlap_depth(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
+pub(crate) fn overlap_depth(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
     let (area, perimeter) = triangle_overlap(a, b);
     if perimeter > 0.0 {
         2.0 * area / perimeter
@@ -154,7 +162,7 @@ pub fn overlap_depth(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
 }
 
 /// Area and perimeter of the intersection of two counter-clockwise triangles.
-pub fn triangle_overlap(a: &[Vec2; 3], b: &[Vec2; 3]) -> (f64, f64) {
+pub(crate) fn triangle_overlap(a: &[Vec2; 3], b: &[Vec2; 3]) -> (f64, f64) {
     let mut poly: Vec<Vec2> = a.to_vec();
     for k in 0..3 {
         let (p, q) = (b[k], b[(k + 1) % 3]);
