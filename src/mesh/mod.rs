@@ -47,7 +47,7 @@ use spade::{
 };
 use std::collections::HashSet;
 
-pub use polygon::{
+pub(crate) use polygon::{
     at_corner, ccw_polygon, line_dist, on_edge_scale, polygon_area, validate_polygon,
 };
 use polygon::{local_feature_size, sharp_corners, snap_to_edge};
@@ -70,14 +70,22 @@ pub struct TriMesh {
 /// Why a polygon could not be meshed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
+    /// Fewer than three vertices.
     #[error("polygon has fewer than 3 vertices")]
     TooFewVertices,
     /// Two edges (`edge i` = vertex `i` → vertex `i+1` of the input) intersect, or two vertices
     /// coincide (then `edge_a`, `edge_b` are the edges starting at the two equal vertices).
     #[error("polygon edges {edge_a} and {edge_b} intersect (or share a repeated vertex)")]
-    SelfIntersecting { edge_a: usize, edge_b: usize },
+    SelfIntersecting {
+        /// The first edge.
+        edge_a: usize,
+        /// The second edge.
+        edge_b: usize,
+    },
+    /// All vertices collinear.
     #[error("polygon has zero area (all vertices collinear)")]
     ZeroArea,
+    /// The triangulation failed (the message says why).
     #[error("cannot mesh polygon: {0}")]
     Degenerate(String),
 }
