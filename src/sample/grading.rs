@@ -19,33 +19,6 @@ pub struct SizeClass {
     pub fraction: f64,
 }
 
-/// Size classes from a grading curve.
-///
-/// `d` are sieve diameters in ascending order, `passing` the percent passing each sieve (ascending,
-/// the last one 100). Between consecutive sieves `d_{j−1} < d_j` lies the class
-/// `[d_{j−1}, d_j]` with fraction `w = (P_j − P_{j−1}) / 100`. Classes with zero (or negative)
-/// fraction are dropped; the result is coarsest first.
-///
-/// **Decision**: the part passing the finest sieve (`P_0 > 0`) has no lower size bound and becomes
-/// no class; the fractions then sum to `1 − P_0/100`, and [`prepare_classes`] hands that missing
-/// fraction to the other classes in proportion (as for fines removed by `d_min_cut`).
-/// Mismatched lengths use the common prefix; fewer than two sieves give no class.
-pub fn classes_from_curve(d: &[f64], passing: &[f64]) -> Vec<SizeClass> {
-    let n = d.len().min(passing.len());
-    let mut out: Vec<SizeClass> = (1..n)
-        .filter_map(|j| {
-            let fraction = (passing[j] - passing[j - 1]) / 100.0;
-            (fraction > 0.0 && d[j] > d[j - 1]).then(|| SizeClass {
-                d_min: d[j - 1],
-                d_max: d[j],
-                fraction,
-            })
-        })
-        .collect();
-    out.reverse();
-    out
-}
-
 /// Classes ready for drawing: sorted coarsest first, fines below `d_min_cut` removed, fractions
 /// normalised to `Σ w_i = 1`.
 ///
@@ -103,30 +76,6 @@ mod tests {
             d_max,
             fraction,
         }
-    }
-
-    #[test]
-    fn curve_gives_classes_coarsest_first_and_drops_empty_ones() {
-        let d = [0.005, 0.01, 0.02, 0.04, 0.06];
-        let p = [0.0, 10.0, 10.0, 60.0, 100.0];
-        let c = classes_from_curve(&d, &p);
-        assert_eq!(
-            c,
-            vec![
-                sc(0.04, 0.06, 0.4),
-                sc(0.02, 0.04, 0.5),
-                sc(0.005, 0.01, 0.1)
-            ]
-        );
-        assert!(classes_from_curve(&[0.01], &[100.0]).is_empty());
-    }
-
-    #[test]
-    fn curve_fines_below_finest_sieve_are_redistributed() {
-        let c = classes_from_curve(&[0.01, 0.02, 0.04], &[20.0, 60.0, 100.0]);
-        assert_eq!(c, vec![sc(0.02, 0.04, 0.4), sc(0.01, 0.02, 0.4)]);
-        let p = prepare_classes(&c, 0.0);
-        assert!((p[0].fraction - 0.5).abs() < 1e-15 && (p[1].fraction - 0.5).abs() < 1e-15);
     }
 
     #[test]

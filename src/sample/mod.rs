@@ -16,10 +16,10 @@
 //! refuses a case beyond the documented limits.
 
 pub mod cost;
-pub mod grading;
-pub mod inflate;
-pub mod placement;
-pub mod polygon_gen;
+pub(crate) mod grading;
+pub(crate) mod inflate;
+pub(crate) mod placement;
+pub(crate) mod polygon_gen;
 
 /// The paper-like grading used by the tests: three classes 40–60, 20–40, 5–20 mm (35/35/30 %),
 /// 5–10 sides, e = 0.5, δ = 0.5.

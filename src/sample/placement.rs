@@ -108,6 +108,7 @@ fn inside(p: Vec2, r: f64, width: f64, height: f64) -> bool {
 /// no place in `max_trials` trials. A circle that cannot fit the box at all (`2r > W` or `2r > H`)
 /// or has a non-finite or negative radius fails at once with `trials = 0`, as does every particle
 /// when `max_trials = 0`.
+#[cfg(test)]
 pub fn place(
     radii: &[f64],
     width: f64,
@@ -186,6 +187,7 @@ pub fn place_with_margins(
 /// overlapping (`|O_i − O_j|² < (r_i + r_j)²`, the same test as [`place`]). Independent of the
 /// grid of [`place`]: a sort-and-sweep over the circles' x-intervals. Returns the first violation
 /// found (box violations in index order first).
+#[cfg(test)]
 pub fn check_disjoint(
     centres: &[Vec2],
     radii: &[f64],

@@ -21,7 +21,11 @@ pub struct ShapeParams {
 }
 
 /// One polygon particle, generated at the origin.
+///
+/// Its drawn parameters `b`, `alpha`, `beta` and `sides` are kept for the tests, which check the
+/// vertices against them; the generation itself only needs `a`, `local` and `area`.
 #[derive(Clone, Debug)]
+#[cfg_attr(not(test), allow(dead_code))]
 pub struct Particle {
     /// Index into the class list the particle was drawn for.
     pub class: u32,

@@ -257,3 +257,47 @@ fn grading_curve(c: &Check, curve: &RawCurve) -> R<Vec<GradingClass>> {
     out.reverse();
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    /// The paper case with its `grading_curve` replaced by `curve`.
+    fn with_curve(curve: &str) -> Result<crate::case::Case, crate::error::CaseError> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("grading_curve"))
+            .expect("the paper case gives a grading curve");
+        crate::case::from_text("paper.toml", &text.replace(line, curve))
+    }
+
+    /// Between consecutive sieves lies a class with the difference of the percent passing; the
+    /// part passing the finest sieve goes to the classes in proportion; empty classes are dropped;
+    /// coarsest first.
+    #[test]
+    fn curve_gives_classes_coarsest_first_without_empty_ones() {
+        let curve = "grading_curve = { d = [0.005, 0.01, 0.02, 0.04, 0.06], passing = [20, 28, 28, 68, 100] }";
+        let case = with_curve(curve).expect("a valid curve");
+        let g: Vec<([f64; 2], f64)> = case
+            .sample
+            .unwrap()
+            .grading
+            .iter()
+            .map(|c| (c.d, c.fraction))
+            .collect();
+        let want = [([0.04, 0.06], 0.4), ([0.02, 0.04], 0.5), ([0.005, 0.01], 0.1)];
+        assert_eq!(g.len(), want.len(), "{g:?}");
+        for ((d, f), (wd, wf)) in g.iter().zip(want) {
+            assert_eq!(*d, wd);
+            assert!((f - wf).abs() < 1e-12, "{g:?}");
+        }
+    }
+
+    #[test]
+    fn curve_with_nothing_between_its_sieves_is_refused() {
+        let e = with_curve("grading_curve = { d = [0.01, 0.02], passing = [100, 100] }").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("sample.grading_curve.passing"), "{e}");
+    }
+}
