@@ -11,8 +11,9 @@ use crate::rng::SeedTree;
 use crate::sample::{grading, inflate, placement, polygon_gen};
 use rayon::prelude::*;
 
+/// What a scene body is.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum BodyKind {
+pub(crate) enum BodyKind {
     /// A generated particle of the given size class.
     Particle { class: u32 },
     /// A container wall (generated, or an explicit body named bottom/left/right/top).
@@ -21,8 +22,9 @@ pub enum BodyKind {
     Body,
 }
 
+/// One meshed body of the scene.
 #[derive(Debug, Clone)]
-pub struct SceneBody {
+pub(crate) struct SceneBody {
     pub name: String,
     /// Cell data `particle`: particles 0.., other bodies after them, walls −1 … −4.
     pub id: i32,
@@ -38,43 +40,60 @@ pub struct SceneBody {
     pub shrunk: Option<Vec<Vec2>>,
 }
 
+/// One size class of the generated sample: asked for and achieved.
 #[derive(Debug, Clone)]
 pub struct ClassReport {
+    /// Diameter bounds `[d_min, d_max]` (m).
     pub d: [f64; 2],
+    /// Area fraction of the grading (after `d_min_cut`).
     pub fraction_target: f64,
+    /// Area fraction of the drawn particles.
     pub fraction_achieved: f64,
+    /// Number of particles.
     pub count: usize,
 }
 
+/// What the sample generation achieved (`docs/theory.md §7`).
 #[derive(Debug, Clone)]
 pub struct SampleReport {
+    /// The case's porosity n (–).
     pub porosity_target: f64,
     /// From the inflated meshes' area.
     pub porosity_achieved: f64,
+    /// Porosity n0 of the shrunken sample (eq. 14, `docs/theory.md §7.4`).
     pub n0: f64,
+    /// Inflation factor λ = √((1 − n)/(1 − n0)) (eq. 20).
     pub lambda: f64,
+    /// Shrink factor ω of the placement (eq. 13, `docs/theory.md §7.3`).
     pub omega: f64,
+    /// Per size class, coarsest first.
     pub classes: Vec<ClassReport>,
+    /// Number of generated particles.
     pub particles: usize,
 }
 
+/// A case's bodies, meshed, in a fixed order (particles, walls, explicit bodies), and the report
+/// of its generated sample; built by [`build`].
 #[derive(Debug, Clone, Default)]
 pub struct Scene {
-    pub bodies: Vec<SceneBody>,
+    pub(crate) bodies: Vec<SceneBody>,
+    /// The generated sample's report (`None`: the case has no `[sample]`).
     pub sample: Option<SampleReport>,
 }
 
 impl Scene {
+    /// Number of triangles of all bodies.
     pub fn triangles(&self) -> usize {
         self.bodies.iter().map(|b| b.mesh.tris.len()).sum()
     }
-    pub fn nodes(&self) -> usize {
+    /// Number of nodes of all bodies.
+    pub(crate) fn nodes(&self) -> usize {
         self.bodies.iter().map(|b| b.mesh.nodes.len()).sum()
     }
 }
 
 /// Largest distance between two vertices: the body's "diameter".
-pub fn diameter(poly: &[Vec2]) -> f64 {
+pub(crate) fn diameter(poly: &[Vec2]) -> f64 {
     let mut d: f64 = 0.0;
     for (i, a) in poly.iter().enumerate() {
         for b in &poly[i + 1..] {
@@ -85,7 +104,7 @@ pub fn diameter(poly: &[Vec2]) -> f64 {
 }
 
 /// The shape parameters of the sample.
-pub fn shape_params(s: &SampleSpec) -> polygon_gen::ShapeParams {
+pub(crate) fn shape_params(s: &SampleSpec) -> polygon_gen::ShapeParams {
     polygon_gen::ShapeParams {
         sides: s.sides,
         min_ellipticity: s.min_ellipticity,
@@ -94,7 +113,7 @@ pub fn shape_params(s: &SampleSpec) -> polygon_gen::ShapeParams {
 }
 
 /// Size classes after the fines cut, coarsest first.
-pub fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
+pub(crate) fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
     let raw: Vec<grading::SizeClass> = s
         .grading
         .iter()
@@ -108,7 +127,7 @@ pub fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
 }
 
 /// The particles of the sample drawn from the grading, at full size, not yet placed.
-pub fn draw(case: &Case, s: &SampleSpec) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
+pub(crate) fn draw(case: &Case, s: &SampleSpec) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
     let cls = classes(s);
     let solid = (1.0 - s.porosity) * s.width * s.height;
     let parts =
@@ -121,7 +140,7 @@ fn mesh_error(case: &Case, key: &str, what: &str, e: crate::mesh::MeshError) -> 
 }
 
 /// Meshes every particle's full-size local polygon (edge = element_size × its diameter 2a).
-pub fn mesh_particles(
+pub(crate) fn mesh_particles(
     case: &Case,
     parts: &[polygon_gen::Particle],
 ) -> Result<Vec<TriMesh>, CaseError> {
