@@ -25,9 +25,12 @@ use super::{auto_dt, settings, Row};
 use crate::solver::Solver;
 use std::time::Instant;
 
+/// The disc's diameter D (m).
 pub const D: f64 = 0.05;
-pub const FT: f64 = 5e6;
-pub const SPEED: f64 = 0.05;
+/// The joints' tensile strength f_t (Pa): the splitting stress 2P/(πD) the test should meet.
+pub(crate) const FT: f64 = 5e6;
+/// The top platen's speed of the suite (m/s).
+pub(crate) const SPEED: f64 = 0.05;
 /// Steps over which the platen force is averaged: breaking joints give contact transients a few
 /// steps long (newly exposed faces meet their neighbours and the platen at once); the averaged
 /// force is what a load cell would read. 200 steps are ~0.5 % of the time to the peak.
@@ -59,7 +62,7 @@ pub fn case_text(h: f64, v: f64) -> String {
 }
 
 /// The disc outline (CCW) and the height `yc` of its flats.
-pub fn outline() -> (Vec<[f64; 2]>, f64) {
+pub(crate) fn outline() -> (Vec<[f64; 2]>, f64) {
     let r = 0.5 * D;
     // circle of 120 vertices, cut by flats at |y| = r cos(asin(0.1)): the flat half-width is D/20
     let half = 0.1 * r;
@@ -93,7 +96,7 @@ pub fn outline() -> (Vec<[f64; 2]>, f64) {
 /// of the whole disc has no such line: a crack along the diameter must zig-zag over edges up to
 /// ~30° off the axis, where the Brazilian stress state, σ_y = −3σ_x, presses the faces together,
 /// and the peak load rises above the tensile-strength value; see `docs/verification.md`.)
-pub fn aligned_mesh(h: f64) -> crate::mesh::TriMesh {
+pub(crate) fn aligned_mesh(h: f64) -> crate::mesh::TriMesh {
     let (pts, yc) = outline();
     // left half, CCW: from the top of the axis over the left side to the bottom of the axis
     let mut half: Vec<[f64; 2]> = vec![[0.0, yc]];
@@ -140,12 +143,17 @@ pub struct Disc {
     pub raw_peak: f64,
     /// Platen travel at the peak (m).
     pub travel_at_peak: f64,
+    /// Steps taken.
     pub steps: u64,
+    /// Number of triangles of the disc.
     pub triangles: usize,
+    /// Number of joints.
     pub joints: usize,
+    /// Number of joints broken at the end.
     pub broken: usize,
     /// Fraction of the broken joints whose midpoint lies within D/8 of the loaded axis x = 0.
     pub near_axis: f64,
+    /// The solver at the end of the test (its timers, for the example's timings).
     pub solver: Solver,
 }
 
@@ -227,9 +235,10 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
 }
 
 /// Element sizes of the convergence sequence (m): D/8 … D/24; `--quick` runs the two coarsest.
-pub const SIZES: [f64; 4] = [D / 8.0, D / 12.0, D / 16.0, D / 24.0];
+pub(crate) const SIZES: [f64; 4] = [D / 8.0, D / 12.0, D / 16.0, D / 24.0];
 
-pub fn brazilian(quick: bool) -> Vec<Row> {
+/// The suite's Brazilian-disc rows, over the element sizes of [`SIZES`].
+pub(crate) fn brazilian(quick: bool) -> Vec<Row> {
     let sizes: &[f64] = if quick { &SIZES[..2] } else { &SIZES };
     let mut rows = Vec::new();
     let mut runs: Vec<(f64, bool)> = sizes.iter().map(|&h| (h, true)).collect();

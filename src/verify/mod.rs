@@ -23,7 +23,7 @@ use std::time::Instant;
 
 /// One line of the table.
 #[derive(Debug, Clone)]
-pub struct Row {
+pub(crate) struct Row {
     pub problem: String,
     pub quantity: String,
     pub expected: f64,
@@ -83,7 +83,7 @@ pub(crate) fn timed(f: impl FnOnce() -> Vec<Row>) -> Vec<Row> {
 }
 
 /// All problems; `quick` runs the short variants (and fewer refinements).
-pub fn suite(quick: bool) -> Vec<Row> {
+pub(crate) fn suite(quick: bool) -> Vec<Row> {
     let mut rows = Vec::new();
     rows.extend(elastic::patch_test());
     rows.extend(elastic::rigid_rotation(quick));
@@ -104,7 +104,9 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows
 }
 
-pub fn run(quick: bool, output: Option<&Path>, quiet: bool) -> Result<(), Failure> {
+/// `fdem verify`: runs the suite and writes `verify.csv` into `output` (default: the current
+/// folder); fails when a row is outside its tolerance.
+pub(crate) fn run(quick: bool, output: Option<&Path>, quiet: bool) -> Result<(), Failure> {
     let rows = crate::solver::build::thread_pool(0).install(|| suite(quick));
     let mut csv =
         String::from("problem,quantity,expected,computed,rel_error,tolerance,wall_seconds,pass\n");
