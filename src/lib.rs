@@ -11,7 +11,23 @@
 //!
 //! Module dependencies only point upwards in this list: `geom, rng` → `case` → `sample`, `mesh`
 //! → `model` → `fem`, `contact` → `solver` → `output` → `cli`.
+//!
+//! # Library use
+//!
+//! The binary is a thin shell over [`cli`]; the public API is what it, the examples, the
+//! benchmarks and the integration tests need, and nothing else:
+//!
+//! * running a case: [`case::load`] / [`case::from_text`] → [`protocol::run_case`] (in a pool of
+//!   [`solver::build::thread_pool`]), failures as [`error::Failure`] with their exit codes;
+//! * building and stepping a model by hand (benchmarks): [`scene::build`] →
+//!   [`solver::build::for_scene`] → [`solver::Solver::step`], with the stage helpers re-exported
+//!   by [`protocol`];
+//! * the kernels alone: [`contact::pair_forces`], [`fem::internal_forces`],
+//!   [`fracture::joint_forces`], [`mesh::mesh_polygon`].
+//!
+//! Everything else is crate-private (`docs/architecture.md`, library use).
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod case;
 pub mod cli;

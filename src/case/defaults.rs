@@ -14,9 +14,13 @@ use super::StageKind;
 /// A value per stage kind.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PerKind<T> {
+    /// Settle stages.
     pub settle: T,
+    /// Relax stages.
     pub relax: T,
+    /// Compress and biaxial stages.
     pub compress: T,
+    /// Dynamic stages.
     pub dynamic: T,
 }
 
@@ -265,7 +269,9 @@ pub struct Key {
     pub extension: bool,
     /// SI unit, `°` for degrees, `–` for none.
     pub unit: &'static str,
+    /// The value taken when the key is absent.
     pub default: Default,
+    /// What the key sets, in a few words.
     pub meaning: &'static str,
 }
 

@@ -16,7 +16,9 @@ use toml::Spanned;
 /// The text of a case file and where each of its keys is.
 #[derive(Debug, Clone)]
 pub struct Source {
+    /// The case file's path as given (a name for a case held in memory).
     pub file: PathBuf,
+    /// The file's text.
     pub text: String,
     /// Display key path (`sample.porosity`, `stage.load.kind`, `stage[2].kind`) → span of the value.
     spans: BTreeMap<String, Range<usize>>,

@@ -37,22 +37,35 @@ pub fn from_text_with(
     validate::validate(src, raw)
 }
 
+/// A validated case: every table of the file, in SI units with the defaults filled in
+/// (`docs/case-format.md`).
 #[derive(Debug, Clone)]
 pub struct Case {
+    /// The file's text and where its keys are (for messages).
     pub source: Source,
+    /// `[run]`.
     pub run: RunSpec,
     /// Materials in name order.
     pub materials: Vec<Material>,
+    /// `[contact]`.
     pub contact: ContactSpec,
+    /// `[sample]` (`None`: no generated sample).
     pub sample: Option<SampleSpec>,
+    /// `[mesh]`.
     pub mesh: MeshSpec,
+    /// `[[body]]`, in file order.
     pub bodies: Vec<BodySpec>,
+    /// `[fracture]` (`None`: no joints).
     pub fracture: Option<FractureSpec>,
+    /// `[solver]`.
     pub solver: SolverSpec,
+    /// `[[stage]]`, in run order.
     pub stages: Vec<Stage>,
+    /// `[output]`.
     pub output: OutputSpec,
 }
 
+/// `[run]`: name, seed, output folder and threads.
 #[derive(Debug, Clone)]
 pub struct RunSpec {
     /// Used in output file names.
@@ -65,8 +78,10 @@ pub struct RunSpec {
     pub threads: usize,
 }
 
+/// `[materials.NAME]`: an elastic, viscous solid (`docs/theory.md §1.2`).
 #[derive(Debug, Clone)]
 pub struct Material {
+    /// The table's `NAME`.
     pub name: String,
     /// kg/m³
     pub density: f64,
@@ -83,8 +98,10 @@ pub struct Material {
 /// Plane strain (ε_zz = 0, the default) or plane stress (σ_zz = 0, as in Y2D's triangle).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Plane {
+    /// ε_zz = 0.
     #[default]
     Strain,
+    /// σ_zz = 0.
     Stress,
 }
 
@@ -99,6 +116,7 @@ impl Material {
     }
 }
 
+/// `[contact]`: friction and penalties of the potential contact (`docs/theory.md §2`).
 #[derive(Debug, Clone)]
 pub struct ContactSpec {
     /// radians (file: degrees)
@@ -116,30 +134,44 @@ pub struct ContactSpec {
 /// A size class: diameters in m, area fraction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GradingClass {
+    /// Diameter bounds `[d_min, d_max]` (m).
     pub d: [f64; 2],
+    /// Area fraction of the solids (–).
     pub fraction: f64,
 }
 
+/// `[sample]`: the generated packing of polygons in a box (`docs/theory.md §7`).
 #[derive(Debug, Clone)]
 pub struct SampleSpec {
+    /// Material of the particles and walls (index into [`Case::materials`]).
     pub material: usize,
+    /// Box width (m); the lower-left corner is at (0, 0).
     pub width: f64,
+    /// Box height (m).
     pub height: f64,
+    /// Target porosity n (–).
     pub porosity: f64,
+    /// Polygon side counts, inclusive.
     pub sides: (u32, u32),
+    /// Least ellipticity e: the ellipses' semi-axes have b/a ≥ e (eq. 6).
     pub min_ellipticity: f64,
+    /// δ of eq. 7: the jitter of the vertex angles.
     pub angle_jitter: f64,
+    /// ω of eq. 13: the circles are placed shrunk by it.
     pub shrink: f64,
+    /// Placement trials per particle before the case is refused.
     pub max_trials: u64,
     /// As given (classes, or a curve turned into classes), before `d_min_cut`.
     pub grading: Vec<GradingClass>,
     /// Fines below this diameter are removed and their area given to the other classes.
     pub d_min_cut: f64,
+    /// Thickness of the container walls (m).
     pub wall_thickness: f64,
     /// Generate the container walls.
     pub walls: bool,
 }
 
+/// `[mesh]`: the triangle size and quality of every body.
 #[derive(Debug, Clone)]
 pub struct MeshSpec {
     /// Target triangle edge as a fraction of a particle's diameter.
@@ -149,88 +181,124 @@ pub struct MeshSpec {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+/// How a body moves: by Newton's law, not at all, at a prescribed velocity, or as a servo wall.
 pub enum Motion {
+    /// Integrated under its forces.
     Free,
+    /// Held in place.
     Fixed,
     /// All nodes move with this velocity.
     Velocity(Vec2),
     /// A kinematic wall moving normal to itself to hold `stress` (Pa, compression positive) on
     /// the bodies it touches, at most `max_velocity` (m/s) fast (`docs/theory.md` §9).
     Servo {
+        /// Target stress (Pa, compression positive).
         stress: f64,
+        /// Speed limit (m/s).
         max_velocity: f64,
     },
 }
 
+/// `[[body]]`: an explicit polygon body.
 #[derive(Debug, Clone)]
 pub struct BodySpec {
+    /// Unique name (default `body<i>`).
     pub name: String,
+    /// Index into [`Case::materials`].
     pub material: usize,
     /// Counter-clockwise, simple.
     pub polygon: Vec<Vec2>,
+    /// Initial velocity (m/s).
     pub velocity: Vec2,
+    /// The body's own motion (a stage may override it).
     pub motion: Motion,
     /// Absolute target edge (m); `None`: `mesh.element_size` × the body's diameter.
     pub element_size: Option<f64>,
 }
 
+/// `[fracture]`: joints on every interior edge of the breakable bodies (`docs/theory.md §4`).
 #[derive(Debug, Clone)]
 pub struct FractureSpec {
+    /// Tensile strength f_t (Pa).
     pub tensile_strength: f64,
+    /// Cohesion c (Pa).
     pub cohesion: f64,
     /// radians
     pub internal_friction_angle: f64,
+    /// Mode I fracture energy G_I (J/m²).
     pub fracture_energy_i: f64,
+    /// Mode II fracture energy G_II (J/m²).
     pub fracture_energy_ii: f64,
     /// Pa.
     pub joint_penalty: f64,
 }
 
+/// `solver.time_step`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimeStep {
+    /// Safety × the critical step of each stage (`docs/theory.md §5.2`).
     Auto,
+    /// This step (s).
     Fixed(f64),
 }
 
+/// `[solver]`.
 #[derive(Debug, Clone)]
 pub struct SolverSpec {
+    /// The time step.
     pub time_step: TimeStep,
+    /// Auto step = safety × critical step (–).
     pub safety: f64,
+    /// Steps between stability checks.
     pub check_every: u64,
 }
 
+/// What a stage does, with the keys of its kind.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StageKind {
+    /// Grow the particles to full size and let them settle.
     Settle {
+        /// Stop when the deepest overlap / diameter is below this (–).
         until_max_overlap: f64,
     },
+    /// Let the packing come to rest.
     Relax {
+        /// Stop when the kinetic energy / its peak is below this (–).
         until_kinetic_ratio: f64,
         /// Also require the unbalanced-force ratio below this (`docs/theory.md` §8); `None`: the
         /// kinetic-energy criterion alone.
         until_force_ratio: Option<f64>,
     },
+    /// Confined compression: the top platen moves down at a constant speed.
     Compress {
+        /// Top platen speed, downward (m/s).
         platen_velocity: f64,
+        /// Stop at this platen displacement / sample height at the stage start (–).
         until_strain: f64,
         /// The strain window of the modulus fit (`docs/theory.md` §8).
         modulus_window: ModulusWindow,
         /// The wall whose stress the modulus is read from.
         modulus_from: ModulusFrom,
     },
+    /// Free dynamics under the stage's motions.
     Dynamic {
+        /// Simulated time (s); `None`: until `max_steps`.
         duration: Option<f64>,
     },
     /// The biaxial test: isotropic servo consolidation to `confining_stress`, then the top
     /// platen at `platen_velocity` down while the side walls hold it, until `until_strain`.
     Biaxial {
+        /// The stress the servo walls hold (Pa).
         confining_stress: f64,
+        /// Top platen speed after consolidation, downward (m/s).
         platen_velocity: f64,
+        /// Stop at this axial strain after consolidation (–).
         until_strain: f64,
     },
 }
 
 impl StageKind {
+    /// The kind's name in the case file (`settle`, `relax`, ...).
     pub fn word(&self) -> &'static str {
         match self {
             StageKind::Settle { .. } => "settle",
@@ -242,11 +310,16 @@ impl StageKind {
     }
 }
 
+/// `[[stage]]`: one stage of the run.
 #[derive(Debug, Clone)]
 pub struct Stage {
+    /// Unique name (default: the kind).
     pub name: String,
+    /// The kind and its own keys.
     pub kind: StageKind,
+    /// Body force per unit mass (m/s²).
     pub gravity: Vec2,
+    /// Zero all velocities every this many steps (0 = never).
     pub velocity_reset_every: u64,
     /// Kinetic damping (dynamic relaxation, docs/theory.md §5.4): all velocities are zeroed whenever
     /// the total kinetic energy passes a peak. Settle and relax stages only.
@@ -267,7 +340,9 @@ pub struct Stage {
     pub safety: Option<f64>,
     /// Coulomb friction between bodies in this stage.
     pub friction: bool,
+    /// The stage ends after at most this many steps.
     pub max_steps: u64,
+    /// Steps between rows of the stage's CSV records.
     pub record_every: u64,
     /// Settle stages: steps over which the particles grow from shrunken to inflated size (the
     /// fastest growth: it pauses while overlaps are deep; 0 = inflate at once, as the paper
@@ -277,12 +352,18 @@ pub struct Stage {
     pub motion: Vec<(String, Motion)>,
 }
 
+/// `[output]`: what is written besides `summary.json`.
 #[derive(Debug, Clone)]
 pub struct OutputSpec {
+    /// Simulated time between VTU frames (s); 0 = the first and last only.
     pub frame_every: f64,
+    /// The VTU cell fields (of [`FIELDS`]).
     pub fields: Vec<String>,
+    /// Bodies whose history goes into bodies.csv.
     pub body_history: Vec<String>,
+    /// Steps between rows of energy.csv (0 = none).
     pub energy_every: u64,
+    /// Steps between checkpoints (0 = none).
     pub checkpoint_every: u64,
 }
 

@@ -72,11 +72,17 @@ use crate::geom::{dot, norm, sub, Vec2};
 /// joint penalty `p` (Pa).
 #[derive(Clone, Copy, Debug)]
 pub struct JointLaw {
+    /// Tensile strength f_t (Pa).
     pub ft: f64,
+    /// Cohesion c (Pa).
     pub cohesion: f64,
+    /// Internal friction coefficient μ_i = tan φ_i (–).
     pub mu_i: f64,
+    /// Mode I fracture energy G_I (J/m²).
     pub gi: f64,
+    /// Mode II fracture energy G_II (J/m²).
     pub gii: f64,
+    /// Joint penalty p (Pa): the initial stiffness is p/h per unit area (`docs/theory.md §4.2`).
     pub penalty: f64,
 }
 
@@ -84,8 +90,11 @@ pub struct JointLaw {
 /// maximum of D), broken flag, failure mode (set when it breaks).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointState {
+    /// Damage D in [0, 1] at the two ends and the middle (history maxima).
     pub damage: [f64; 3],
+    /// The joint has failed: it carries no force, and its faces are contact surface.
     pub broken: bool,
+    /// How it failed (`None` while intact).
     pub mode: Option<FailureMode>,
 }
 
@@ -94,8 +103,11 @@ pub struct JointState {
 /// in the same call with different classifications, the joint's mode is `Mixed`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FailureMode {
+    /// Opening (mode I).
     I,
+    /// Sliding (mode II).
     II,
+    /// Both.
     Mixed,
 }
 
