@@ -58,8 +58,7 @@ fn packed() -> &'static Packed {
         let mut paused = false;
         while scale < 1.0 && n < 4 * steps {
             if n.is_multiple_of(10) {
-                paused = fdem::protocol::max_depth_ratio(&s)
-                    > fdem::protocol::GROWTH_PAUSE_DEPTH;
+                paused = fdem::protocol::max_depth_ratio(&s) > fdem::protocol::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);
@@ -208,9 +207,7 @@ fn bench_cst(c: &mut Criterion) {
         b.iter(|| {
             let mut acc = 0.0;
             for (x, v, inv, lame, eta) in &tris {
-                if let Ok(f) =
-                    fdem::fem::internal_forces(black_box(x), v, inv, *lame, *eta)
-                {
+                if let Ok(f) = fdem::fem::internal_forces(black_box(x), v, inv, *lame, *eta) {
                     acc += f[0][0] + f[2][1];
                 }
             }

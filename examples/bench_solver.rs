@@ -117,8 +117,8 @@ fn main() {
             } else {
                 path.clone()
             };
-            let (stage, st) = fdem::protocol::load_solver(&case, &dir, &mut s)
-                .unwrap_or_else(|e| {
+            let (stage, st) =
+                fdem::protocol::load_solver(&case, &dir, &mut s).unwrap_or_else(|e| {
                     eprintln!("bench_solver: {e}");
                     std::process::exit(1)
                 });
@@ -296,8 +296,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         let mut paused = false;
         while scale < 1.0 && packing_steps < 4 * settle_steps {
             if packing_steps.is_multiple_of(10) {
-                paused = fdem::protocol::max_depth_ratio(s)
-                    > fdem::protocol::GROWTH_PAUSE_DEPTH;
+                paused = fdem::protocol::max_depth_ratio(s) > fdem::protocol::GROWTH_PAUSE_DEPTH;
             }
             if !paused {
                 let next = (scale * k).min(1.0);

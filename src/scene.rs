@@ -127,7 +127,10 @@ pub(crate) fn classes(s: &SampleSpec) -> Vec<grading::SizeClass> {
 }
 
 /// The particles of the sample drawn from the grading, at full size, not yet placed.
-pub(crate) fn draw(case: &Case, s: &SampleSpec) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
+pub(crate) fn draw(
+    case: &Case,
+    s: &SampleSpec,
+) -> (Vec<grading::SizeClass>, Vec<polygon_gen::Particle>) {
     let cls = classes(s);
     let solid = (1.0 - s.porosity) * s.width * s.height;
     let parts =

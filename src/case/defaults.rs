@@ -1,6 +1,6 @@
 //! Every default of the case file, in one place.
 //!
-//! The validator ([`super::validate`]) reads its defaults from the constants here, and
+//! The validator (`super::validate`) reads its defaults from the constants here, and
 //! [`KEYS`] lists every key of the case file with its unit, its default (built from the same
 //! constants) and its meaning. The key table of `docs/case-format.md` is checked against
 //! [`KEYS`] by a test (`case::defaults::tests`): a default changed here and not there fails it.

@@ -1,7 +1,7 @@
 //! The validated case: SI units, radians, resolved paths and defaults filled in.
 //!
-//! [`load`] is the only way in: it reads the file ([`load::load_raw`]), applies `--set`, and
-//! validates ([`validate::validate`]); everything after it may trust the values. Every default
+//! [`load`] is the only way in: it reads the file (`load::load_raw`), applies `--set`, and
+//! validates (`validate::validate`); everything after it may trust the values. Every default
 //! is in [`defaults`] (and in the key table of `docs/case-format.md`, checked against it).
 
 pub mod defaults;

@@ -1,12 +1,12 @@
 //! Potential-based contact between triangles (Munjiza & Andrews 2000; docs/theory.md §2).
 //!
-//! * [`potential`]: the triangle potential $\varphi = 3\min_k\lambda_k$, the exact boundary
-//!   integral of the normal contact force, and the contact energy [`pair_energy`].
-//! * [`friction`]: Coulomb friction with a tangential penalty and a slip history per contactor
+//! * `potential`: the triangle potential $\varphi = 3\min_k\lambda_k$, the exact boundary
+//!   integral of the normal contact force, and the contact energy `pair_energy`.
+//! * `friction`: Coulomb friction with a tangential penalty and a slip history per contactor
 //!   edge (docs/theory.md §2.4), and the full per-pair kernel [`pair_forces`].
-//! * [`masked`]: the surface-aware potential $\varphi = 3\min_{k\in\text{boundary}}\lambda_k$ that
+//! * `masked`: the surface-aware potential $\varphi = 3\min_{k\in\text{boundary}}\lambda_k$ that
 //!   vanishes only on a triangle's boundary edges (no force valley at inner edges), with
-//!   [`pair_forces_masked`], [`normal_forces_masked`], [`pair_energy_masked`].
+//!   `pair_forces_masked`, `normal_forces_masked`, `pair_energy_masked`.
 //!
 //! Every kernel is a pure function over fixed arrays (no allocation, no panics) that **adds** its
 //! forces to the caller's accumulators. Units are per unit thickness: forces N/m, energies J/m.
@@ -66,6 +66,6 @@ pub struct PairOutcome {
     /// inside (pure edge crossings).
     pub depth: f64,
     /// Normal contact potential $E = p_n\int_\Omega(\varphi_a + \varphi_b)\,dA$ of the pair
-    /// (J per m), a by-product of the force computation; equals [`pair_energy`].
+    /// (J per m), a by-product of the force computation; equals `pair_energy`.
     pub potential: f64,
 }

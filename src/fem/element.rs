@@ -159,7 +159,7 @@ pub fn nodal_forces(x: &[Vec2; 3], sigma: &[f64; 3]) -> [Vec2; 3] {
     [f0, f1, [-(f0[0] + f1[0]), -(f0[1] + f1[1])]]
 }
 
-/// Fused per-step kernel: [`stress`] followed by [`nodal_forces`], the forces to **add** to the
+/// Fused per-step kernel: `stress` followed by `nodal_forces`, the forces to **add** to the
 /// nodes' accumulators. `Err(Inverted)` if $J \le 0$ or not finite.
 #[inline]
 pub fn internal_forces(
@@ -195,7 +195,7 @@ pub fn internal_forces_power(
     Ok((nodal_forces(x, &sigma), power))
 }
 
-/// Two elements' [`internal_forces_power`] at once, lane by lane in `f64x2` (SSE2): the very
+/// Two elements' `internal_forces_power` at once, lane by lane in `f64x2` (SSE2): the very
 /// operations of the scalar kernel in the same order (IEEE add, sub, mul, div and sign flips are
 /// exact per lane), so each lane's forces and power are bit for bit the scalar ones; twice the
 /// work per instruction, and the three divisions of two elements share the divider.

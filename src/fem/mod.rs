@@ -1,8 +1,8 @@
 //! Finite-strain constant-strain triangles (CST), the deformable part of FEM/DEM.
 //!
-//! * [`element`]: reference data, Cauchy stress, nodal internal forces, strain energy and viscous
+//! * `element`: reference data, Cauchy stress, nodal internal forces, strain energy and viscous
 //!   power of one triangle (docs/theory.md §1).
-//! * [`timestep`]: the exact stability limit of an element and the contact penalty estimate (docs/theory.md §5.2).
+//! * `timestep`: the exact stability limit of an element and the contact penalty estimate (docs/theory.md §5.2).
 //!
 //! All kernels are pure functions over small fixed arrays: no allocation, no panics.
 

@@ -5,7 +5,7 @@
 //!
 //! * **Orientation.** The polygon may come in either orientation. A clockwise input is reversed
 //!   *keeping vertex 0 first*: the CCW polygon is `[p0, p(n-1), …, p1]`, i.e. mesh node `i`
-//!   (for `i < n`) is input vertex `(n - i) % n`. [`ccw_polygon`] performs exactly this mapping.
+//!   (for `i < n`) is input vertex `(n - i) % n`. `ccw_polygon` performs exactly this mapping.
 //! * **Nodes.** `nodes[0..n]` are the (CCW) polygon vertices, bit-for-bit identical to the input;
 //!   then the Steiner points that refinement put on the polygon edges, edge by edge (edge `i` runs
 //!   from node `i` to node `(i + 1) % n`), each edge's points in order from its start vertex; then
@@ -26,7 +26,7 @@
 //! * **Angles.** Every triangle's smallest angle is ≥ `min_angle_deg` except triangles *at a
 //!   sharp corner* (a polygon corner whose interior angle is below `min_angle_deg`): those that
 //!   touch the corner vertex or have an edge joining the corner's two polygon edges
-//!   ([`at_corner`]). Spade never refines a triangle whose shortest edge joins Steiner points on
+//!   (`at_corner`). Spade never refines a triangle whose shortest edge joins Steiner points on
 //!   the two edges of one corner, *whatever the corner's angle*; so when such a triangle sits at
 //!   a corner that is not sharp, refinement is run again (the earlier Steiner points are then
 //!   plain input vertices to spade), up to 4 passes in all.

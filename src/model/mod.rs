@@ -5,8 +5,8 @@
 //! nodes (docs/theory.md §1.3). Only triangles with an edge on their body's boundary can touch another
 //! body ([`Model::surface`]); pairs inside one body and pairs of two kinematic bodies are never
 //! formed — except, with `[fracture]`, between triangles of one breakable body that a broken joint
-//! has separated ([`crate::fracture::Fracture::same_body_contact`]). Breakable bodies are split
-//! into separate triangles (three nodes each) joined by joints ([`crate::fracture::network`]).
+//! has separated (`crate::fracture::Fracture::same_body_contact`). Breakable bodies are split
+//! into separate triangles (three nodes each) joined by joints (`crate::fracture::network`).
 
 use crate::case::{Case, Motion};
 use crate::fem::{element, Lame};

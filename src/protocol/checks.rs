@@ -124,7 +124,7 @@ pub fn deepest_pair(s: &Solver) -> (f64, Option<(u32, u32)>) {
     worst
 }
 
-/// The ratio of [`deepest_pair`].
+/// The ratio of `deepest_pair`.
 pub fn max_depth_ratio(s: &Solver) -> f64 {
     deepest_pair(s).0
 }

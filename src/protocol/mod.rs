@@ -1,6 +1,6 @@
 //! The protocol layer: a run's stages in order ([`run_case`]), each driven by
-//! [`stage::continue_stage`] under its kind's [`stage::Protocol`] (one file per kind), writing
-//! frames, CSV files, checkpoints and `summary.json` through [`crate::io`].
+//! `stage::continue_stage` under its kind's `stage::Protocol` (one file per kind), writing
+//! frames, CSV files, checkpoints and `summary.json` through `crate::io`.
 
 pub(crate) mod biaxial;
 mod biaxial_summary;

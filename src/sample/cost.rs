@@ -5,7 +5,7 @@
 //! The estimates are on the low side, so that a case is refused only when it is certainly too
 //! large:
 //! * particles of class `i`: its solid area `w_i (1 − n) W H` (eqs. 1–3) over the expected
-//!   particle area of the class ([`polygon_gen::expected_particle_area`]);
+//!   particle area of the class (`polygon_gen::expected_particle_area`);
 //! * triangles of class `i`: its solid area over the area `(√3/4) s²` of an equilateral triangle
 //!   of the target edge `s = element_size · 2a`, with the mean of `a²` over the class (the mesher
 //!   makes about twice as many);

@@ -2,14 +2,14 @@
 //!
 //! The pipeline, all pure functions:
 //!
-//! 1. [`grading`] — a grading curve or a list of size classes → size classes with area fractions
+//! 1. `grading` — a grading curve or a list of size classes → size classes with area fractions
 //!    `w_i`, coarsest first, fines below `d_min_cut` removed and redistributed; the solid area of
 //!    class `i` is `V_i = w_i (1 − n) W H` (eqs. 1–3).
-//! 2. [`polygon_gen`] — convex polygons with vertices on random ellipses (eqs. 4–12), drawn class
+//! 2. `polygon_gen` — convex polygons with vertices on random ellipses (eqs. 4–12), drawn class
 //!    by class until every class's area budget is met.
-//! 3. [`placement`] — the circumscribed circles, shrunk by `ω`, are placed one by one at uniform
+//! 3. `placement` — the circumscribed circles, shrunk by `ω`, are placed one by one at uniform
 //!    random positions without overlap (shrunken Monte-Carlo placement, eq. 13).
-//! 4. [`inflate`] — porosity `n0` of the shrunken sample (eq. 14), inflation factor
+//! 4. `inflate` — porosity `n0` of the shrunken sample (eq. 14), inflation factor
 //!    `λ = √((1 − n)/(1 − n0))` (eq. 20) and scaling `x' = x_O + λ (x − x_O)` (eq. 21).
 //!
 //! Before any of it, [`cost`] estimates the particles and triangles of the case from its keys and

@@ -9,7 +9,7 @@
 //!   kinematic bodies)
 //! ```
 //!
-//! in two parallel passes (see [`step`]).
+//! in two parallel passes (see `step`).
 //!
 //! Central difference in velocity–position form (docs/theory.md §5.1):
 //! $v_{n+1} = v_n + Δt\,(f_n/m + g)$, $x_{n+1} = x_n + Δt\,v_{n+1}$.
@@ -98,7 +98,7 @@ pub struct StepSettings {
     /// Accumulate viscous dissipation and work every step (needed for energy.csv).
     pub track_energy: bool,
     /// Measure the energy terms synchronously at the start of this step (into
-    /// [`Solver::last_energy`]): strain and contact energy at $x_n$, kinetic energy with
+    /// `Solver::last_energy`): strain and contact energy at $x_n$, kinetic energy with
     /// $v_n = (v_{n-1/2} + v_{n+1/2})/2$ — the leap-frog's own energy, free of the half-step offset.
     pub measure: bool,
     /// Local non-viscous damping α (Cundall's, as in PFC): each free node's unbalanced force
@@ -155,7 +155,7 @@ pub struct Solver {
     /// Coulomb friction on (the contact law's μ) or off (μ = 0, as while packing).
     pub friction: bool,
     /// Inertial mass scaling κ of the current stage: nodal masses are κ × the true ones, gravity
-    /// is applied as g/κ so that weights stay true (see [`Solver::set_mass_scale`]).
+    /// is applied as g/κ so that weights stay true (see `Solver::set_mass_scale`).
     pub mass_scale: f64,
     /// Selective mass scaling of the current stage ([`inertia`]): each triangle's density factor
     /// (empty: none) and the nodal masses that gravity acts on (κ × the true ones; `None` while

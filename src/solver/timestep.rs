@@ -1,13 +1,13 @@
 //! The critical time step of the current model (docs/theory.md §5.2): the smallest over the free bodies'
 //! triangles of the element limit $Δt_e$ (the exact stability limit of each damped lumped-mass
-//! triangle, [`crate::fem::timestep::element_limit`]), combined on surface triangles with the contact limit
-//! $Δt_c = h\sqrt{ρ/p_n}$ as $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ ([`combined`]): a surface node feels
+//! triangle, `crate::fem::timestep::element_limit`), combined on surface triangles with the contact limit
+//! $Δt_c = h\sqrt{ρ/p_n}$ as $1/\sqrt{1/Δt_e^2 + 1/Δt_c^2}$ (`combined`): a surface node feels
 //! the element's stiffness and the contact's at once, and the measured limit of a triangle in
 //! contact lies below both alone when they are close (0.92–0.995 × the smaller at p_n = E, the
-//! `contact step` rows of `fdem verify`); ρ includes the stage's inertial mass scaling, uniform and selective ([`super::inertia`]). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
+//! `contact step` rows of `fdem verify`); ρ includes the stage's inertial mass scaling, uniform and selective (`super::inertia`). With `[fracture]`, also the joint limit $2\sqrt{m/p}/\sqrt{2}$
 //! over the intact joints of free bodies (m the smallest of the four nodal masses; a split node
 //! lies on at most two joints, which doubles its stiffness: see
-//! [`crate::fracture::joint_critical_dt`]).
+//! `crate::fracture::joint_critical_dt`).
 
 use super::Solver;
 use crate::fem::timestep as ts;
@@ -20,7 +20,7 @@ pub struct Critical {
     pub element: f64,
     /// Smallest contact estimate (infinite without surface triangles).
     pub contact: f64,
-    /// Smallest per-triangle combination of the two ([`combined`]).
+    /// Smallest per-triangle combination of the two (`combined`).
     pub combined: f64,
     /// Joint limit (infinite without joints).
     pub joint: f64,

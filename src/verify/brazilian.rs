@@ -7,7 +7,7 @@
 //! joints lie within D/8 of the vertical axis).
 //!
 //! * **Mesh**: symmetric about the loaded diameter, with a straight line of edges along it (the
-//!   left half meshed by the mesher, and its mirror image; [`aligned_mesh`]). On the plain
+//!   left half meshed by the mesher, and its mirror image; `aligned_mesh`). On the plain
 //!   Delaunay mesh of the whole disc (one row of the full suite) the crack has to zig-zag over
 //!   edges up to ~30° off the axis, which the Brazilian stress state (σ_y = −3σ_x at the centre)
 //!   presses shut, and 2P/(πD) comes out about 14 % above f_t at D/16 (a known mesh-orientation bias of

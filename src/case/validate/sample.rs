@@ -264,7 +264,8 @@ mod tests {
 
     /// The paper case with its `grading_curve` replaced by `curve`.
     fn with_curve(curve: &str) -> Result<crate::case::Case, crate::error::CaseError> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/paper_confined_compression.toml");
         let text = std::fs::read_to_string(path).unwrap();
         let line = text
             .lines()
@@ -287,7 +288,11 @@ mod tests {
             .iter()
             .map(|c| (c.d, c.fraction))
             .collect();
-        let want = [([0.04, 0.06], 0.4), ([0.02, 0.04], 0.5), ([0.005, 0.01], 0.1)];
+        let want = [
+            ([0.04, 0.06], 0.4),
+            ([0.02, 0.04], 0.5),
+            ([0.005, 0.01], 0.1),
+        ];
         assert_eq!(g.len(), want.len(), "{g:?}");
         for ((d, f), (wd, wf)) in g.iter().zip(want) {
             assert_eq!(*d, wd);
@@ -297,7 +302,12 @@ mod tests {
 
     #[test]
     fn curve_with_nothing_between_its_sieves_is_refused() {
-        let e = with_curve("grading_curve = { d = [0.01, 0.02], passing = [100, 100] }").unwrap_err();
-        assert_eq!(e.key.as_deref(), Some("sample.grading_curve.passing"), "{e}");
+        let e =
+            with_curve("grading_curve = { d = [0.01, 0.02], passing = [100, 100] }").unwrap_err();
+        assert_eq!(
+            e.key.as_deref(),
+            Some("sample.grading_curve.passing"),
+            "{e}"
+        );
     }
 }
