@@ -9,8 +9,8 @@
 //!             → output (VTU frames, CSV, summary.json)
 //! ```
 //!
-//! Module dependencies only point upwards in this list: `geom, rng` → `case` → `sample`, `mesh`
-//! → `model` → `fem`, `contact` → `solver` → `output` → `cli`.
+//! The module graph and its one direction are in `docs/architecture.md` §2
+//! (`tests/architecture.rs` fails on a cycle).
 //!
 //! # Library use
 //!

@@ -184,7 +184,7 @@ pub struct Solver {
 
 impl Solver {
     /// A solver of `model` under `law`, with the bodies' own motions and no pairs yet.
-    pub fn new(model: Model, law: ContactLaw) -> Solver {
+    pub(crate) fn new(model: Model, law: ContactLaw) -> Solver {
         let motion: Vec<Motion> = model.bodies.iter().map(|b| b.motion).collect();
         let h_min = model
             .surface
