@@ -47,13 +47,11 @@ fn packed() -> &'static Packed {
         let settle = &case.stages[0];
         s.set_motion(fdem::protocol::stage::stage_motion(&s, settle));
         let dt = case.solver.safety * fdem::solver::timestep::critical(&s).min();
-        let lambda = s.inflation.as_ref().map_or(1.0, |i| i.lambda);
+        let lambda = s.state.inflation.as_ref().map_or(1.0, |i| i.lambda);
         let steps = 3000u64;
         let k = lambda.powf(1.0 / steps as f64);
         let mut scale = 1.0 / lambda;
         s.scale_particles(scale);
-        s.friction = false;
-        s.surface_potential = true;
         let mut n = 0u64;
         let mut paused = false;
         while scale < 1.0 && n < 4 * steps {
@@ -73,10 +71,13 @@ fn packed() -> &'static Packed {
                 track_energy: false,
                 measure: false,
                 local_damping: 0.7,
+                modes: fdem::solver::Modes {
+                    surface_potential: true,
+                    friction: false,
+                    ..fdem::solver::Modes::DEFAULT
+                },
             });
         }
-        s.friction = true;
-        s.surface_potential = false;
         Packed {
             solver: s,
             set: StepSettings {
@@ -85,6 +86,7 @@ fn packed() -> &'static Packed {
                 track_energy: false,
                 measure: false,
                 local_damping: 0.0,
+                modes: fdem::solver::Modes::DEFAULT,
             },
         }
     })
@@ -104,8 +106,9 @@ fn bench_pairs(c: &mut Criterion) {
     let p = packed();
     let (s, dt) = (&p.solver, p.set.dt);
     let m = &s.model;
-    let law = s.law;
+    let law = s.config.law;
     let all: Vec<PairIn> = s
+        .state
         .pairs
         .iter()
         .map(|q| {
@@ -188,6 +191,7 @@ fn bench_cst(c: &mut Criterion) {
     let m = &s.model;
     let eta_f = s.viscosity_factor();
     let tris: Vec<_> = s
+        .derived
         .active_tris
         .iter()
         .map(|&t| {
@@ -278,7 +282,9 @@ fn bench_joint(c: &mut Criterion) {
 fn bench_step(c: &mut Criterion) {
     let p = packed();
     let mut g = c.benchmark_group("step");
-    g.throughput(Throughput::Elements(p.solver.active_tris.len() as u64));
+    g.throughput(Throughput::Elements(
+        p.solver.derived.active_tris.len() as u64
+    ));
     g.sample_size(20);
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()

@@ -33,20 +33,18 @@ fn main() {
         let case = fdem::case::from_text(path.to_str().unwrap(), &t).expect("case");
         let scene = fdem::scene::build(&case).expect("scene");
         let mut s = fdem::solver::build::for_scene(&case, &scene);
-        // the packing stages hold the joints (as `fdem run` does): every joint stays intact and
-        // costs a full kernel call in the timed steps (broken joints are skipped)
-        s.joint_breakage = false;
+        // the packing stages hold the joints (as `fdem run` does, `joint_breakage: false` in
+        // the step settings below): every joint stays intact and costs a full kernel call in the
+        // timed steps (broken joints are skipped)
         s.set_motion(fdem::protocol::stage::stage_motion(&s, &case.stages[0]));
         let crit = fdem::solver::timestep::critical(&s);
         let dt = case.solver.safety * crit.min();
         // pack a little: grow the particles from their shrunken size with local damping
-        let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
+        let lambda = s.state.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
         let s0 = 1.0 / lambda;
         s.scale_particles(s0);
         let k = (1.0 / s0).powf(1.0 / 20_000.0);
         let mut scale = s0;
-        s.friction = false;
-        s.surface_potential = true;
         pool.install(|| {
             for _ in 0..pack {
                 let next = (scale * k).min(1.0);
@@ -58,11 +56,14 @@ fn main() {
                     track_energy: false,
                     measure: false,
                     local_damping: 0.7,
+                    modes: fdem::solver::Modes {
+                        surface_potential: true,
+                        friction: false,
+                        joint_breakage: false,
+                    },
                 });
             }
         });
-        s.friction = true;
-        s.surface_potential = false;
         s.timers = Default::default();
         let set = StepSettings {
             dt: dt * scale,
@@ -70,6 +71,10 @@ fn main() {
             track_energy: false,
             measure: false,
             local_damping: 0.0,
+            modes: fdem::solver::Modes {
+                joint_breakage: false,
+                ..fdem::solver::Modes::DEFAULT
+            },
         };
         let t0 = Instant::now();
         pool.install(|| {
@@ -84,13 +89,13 @@ fn main() {
         println!(
             "fracture {}: {} triangles, {} nodes, {} joints ({} broken), {} pairs; critical dt {:.3e} s (element {:.3e}, contact {:.3e}, joint {:.3e}); {:.2} M triangle-steps/s, {:.1} us/step; joint phase {:.1} ns per joint-step, element {:.0} %, joint {:.0} %, detection {:.0} %, contact {:.0} %, integration {:.0} %",
             if fracture { "on " } else { "off" },
-            s.active_tris.len(),
+            s.derived.active_tris.len(),
             s.model.x.len(),
             joints,
             s.model.fracture.as_ref().map_or(0, |f| f.broken_count()),
-            s.pairs.len(),
+            s.state.pairs.len(),
             crit.min(), crit.element, crit.contact, crit.joint,
-            s.active_tris.len() as f64 * timed as f64 / wall / 1e6,
+            s.derived.active_tris.len() as f64 * timed as f64 / wall / 1e6,
             1e6 * per_step,
             if joints > 0 { 1e9 * tm.joint.as_secs_f64() / (joints as f64 * timed as f64) } else { 0.0 },
             100.0 * tm.element.as_secs_f64() / wall,

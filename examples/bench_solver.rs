@@ -123,15 +123,15 @@ fn main() {
                     std::process::exit(1)
                 });
             let g = case.stages[stage].gravity;
-            let k = s.mass_scale;
+            let k = s.state.mass_scale;
             println!(
                 "checkpoint {} (stage {:?}, step {}): {} triangles ({} on the surface), {} candidate pairs",
                 dir.join(fdem::protocol::checkpoint::FILE).display(),
                 case.stages[stage].name,
-                s.step_count,
-                s.active_tris.len(),
+                s.state.step_count,
+                s.derived.active_tris.len(),
                 s.model.surface.len(),
-                s.pairs.len()
+                s.state.pairs.len()
             );
             (st.step_dt(), [g[0] / k, g[1] / k])
         }
@@ -140,8 +140,6 @@ fn main() {
             (dt * scale, [0.0, -9.81])
         }
     };
-    s.friction = true;
-    s.surface_potential = false;
     pair_census(&s, dt);
     let set = StepSettings {
         dt,
@@ -149,10 +147,11 @@ fn main() {
         track_energy: false,
         measure: false,
         local_damping: 0.0,
+        modes: fdem::solver::Modes::DEFAULT,
     };
     let steps = args.timed_steps;
     let per_round = steps.div_ceil(args.rounds as u64);
-    let tris = s.active_tris.len() as f64;
+    let tris = s.derived.active_tris.len() as f64;
     struct Run {
         threads: usize,
         pool: rayon::ThreadPool,
@@ -171,7 +170,11 @@ fn main() {
                 .num_threads(threads)
                 .build()
                 .unwrap(),
-            state: Solver::clone_state(&s),
+            state: {
+                let mut c = s.clone_state();
+                c.state.detections = 0; // count this run's own
+                c
+            },
             steps: 0,
             wall: 0.0,
             rates: Vec::new(),
@@ -241,7 +244,7 @@ fn main() {
             us(tm.element),
             pct(tm.detection),
             us(tm.detection),
-            t.detections,
+            t.state.detections,
             pct(tm.contact),
             us(tm.contact),
             pct(tm.integration),
@@ -255,7 +258,10 @@ fn main() {
             .chain(&m.v)
             .chain(&m.f)
             .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
-            .chain([t.ledger.work.to_bits(), t.ledger.dissipated.to_bits()])
+            .chain([
+                t.state.ledger.work.to_bits(),
+                t.state.ledger.dissipated.to_bits(),
+            ])
             .collect()
     };
     let first = bits(&runs[0].state);
@@ -280,7 +286,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
     s.set_motion(fdem::protocol::stage::stage_motion(s, settle));
     let dt = case.solver.safety * fdem::solver::timestep::critical(s).min();
     // pack: grow the particles (as the settle stage does, without its pauses) with local damping
-    let lambda = s.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
+    let lambda = s.state.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
     let s0 = 1.0 / lambda;
     s.scale_particles(s0);
     let k = lambda.powf(1.0 / settle_steps.max(1) as f64);
@@ -289,8 +295,6 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         .num_threads(2)
         .build()
         .unwrap();
-    s.friction = false;
-    s.surface_potential = true;
     let mut packing_steps = 0u64;
     pool2.install(|| {
         let mut paused = false;
@@ -311,6 +315,11 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
                 track_energy: false,
                 measure: false,
                 local_damping: 0.7,
+                modes: fdem::solver::Modes {
+                    surface_potential: true,
+                    friction: false,
+                    ..fdem::solver::Modes::DEFAULT
+                },
             };
             s.step(&set);
         }
@@ -318,10 +327,10 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
     println!(
         "paper sample (porosity {}): {} triangles ({} on the surface), packed in {packing_steps} steps to {:.1} % of full size, {} candidate pairs",
         case.sample.as_ref().map_or(0.0, |p| p.porosity),
-        s.active_tris.len(),
+        s.derived.active_tris.len(),
         s.model.surface.len(),
         100.0 * scale,
-        s.pairs.len()
+        s.state.pairs.len()
     );
     (scale, dt)
 }
@@ -331,7 +340,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
 fn pair_census(s: &Solver, dt: f64) {
     let m = &s.model;
     let (mut apart, mut touching) = (0usize, 0usize);
-    for p in &s.pairs {
+    for p in &s.state.pairs {
         let (a, b) = (p.a as usize, p.b as usize);
         let (xa, xb) = (m.tri_x(a), m.tri_x(b));
         let lo = |x: &[[f64; 2]; 3], k: usize| x[0][k].min(x[1][k]).min(x[2][k]);
@@ -346,7 +355,7 @@ fn pair_census(s: &Solver, dt: f64) {
             &m.tri_v(a),
             &xb,
             &m.tri_v(b),
-            &s.law,
+            &s.config.law,
             dt,
             &mut slip,
             &mut fa,
@@ -354,12 +363,12 @@ fn pair_census(s: &Solver, dt: f64) {
         );
         touching += o.touching as usize;
     }
-    let n = s.pairs.len().max(1) as f64;
+    let n = s.state.pairs.len().max(1) as f64;
     let pct = |k: usize| 100.0 * k as f64 / n;
     println!(
         "candidate pairs: {:.1} % boxes apart, {:.1} % boxes overlapping without force, {:.1} % touching ({touching})",
         pct(apart),
-        pct(s.pairs.len() - apart - touching),
+        pct(s.state.pairs.len() - apart - touching),
         pct(touching)
     );
 }

@@ -11,7 +11,7 @@ use crate::rng::SeedTree;
 use crate::sample::{grading, inflate, placement, polygon_gen};
 use rayon::prelude::*;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum BodyKind {
     /// A generated particle of the given size class.
     Particle { class: u32 },

@@ -86,7 +86,7 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         solver.set_motion(stage::stage_motion(&solver, st));
         let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
         let dt = stage::time_step(&case, &solver, st)?;
-        let tris = solver.active_tris.len();
+        let tris = solver.derived.active_tris.len();
         let steps = match st.kind {
             StageKind::Compress {
                 platen_velocity,

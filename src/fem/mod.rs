@@ -15,7 +15,7 @@ pub use element::{
 pub use timestep::{contact_critical_dt, element_limit};
 
 /// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of docs/theory.md §1.2(a).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Lame {
     pub lambda: f64,
     pub mu: f64,

@@ -70,7 +70,7 @@ use crate::geom::{dot, norm, sub, Vec2};
 /// Joint material (validated by the caller): tensile strength `f_t` (Pa), cohesion `c` (Pa),
 /// internal friction coefficient `mu_i = tan(φ_i)`, fracture energies `G_I`, `G_II` (J/m²),
 /// joint penalty `p` (Pa).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub struct JointLaw {
     pub ft: f64,
     pub cohesion: f64,
@@ -82,7 +82,7 @@ pub struct JointLaw {
 
 /// State of one joint: damage per integration point (`[end 0, end 1, middle]`, each the history
 /// maximum of D), broken flag, failure mode (set when it breaks).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct JointState {
     pub damage: [f64; 3],
     pub broken: bool,
@@ -92,7 +92,7 @@ pub struct JointState {
 /// Failure mode of a broken joint, classified from the kinematics of the point(s) whose failure
 /// broke it: `I` if `|s| ≤ s_p`, else `II` if `o ≤ δ_p`, else `Mixed`. When several points fail
 /// in the same call with different classifications, the joint's mode is `Mixed`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FailureMode {
     I,
     II,

@@ -23,7 +23,7 @@ use crate::geom::Vec2;
 /// No joint on this triangle edge.
 pub const NO_JOINT: u32 = u32::MAX;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Fracture {
     pub law: JointLaw,
     /// Nodes `[i0, i1, i2, i3]` of each joint.

@@ -91,7 +91,7 @@ impl Records {
             let _ = writeln!(
                 self.bodies,
                 "{step},{},{},{},{},{},{},{},{},{}",
-                num(s.time),
+                num(s.state.time),
                 info.name,
                 num(cx),
                 num(cy),
@@ -128,7 +128,7 @@ impl Records {
             let mut st = vec![0.0; 3 * nt];
             let (mut s1, mut s3) = (vec![0.0; nt], vec![0.0; nt]);
             let eta_f = s.viscosity_factor();
-            for &t in &s.active_tris {
+            for &t in &s.derived.active_tris {
                 let t = t as usize;
                 let mat = &m.materials[m.tri_mat[t] as usize];
                 if let Ok((sig, _)) = element::stress(
@@ -186,7 +186,7 @@ impl Records {
             let jrel = format!("frames/{}_joints_{idx:06}.vtu", self.name);
             write_joints(&self.dir.join(jrel), m, fr)?;
         }
-        self.frames.push((s.time, rel));
+        self.frames.push((s.state.time, rel));
         vtu::write_pvd(&self.dir.join(format!("{}.pvd", self.name)), &self.frames)?;
         if m.fracture.is_some() {
             self.write_joint_pvd()?;

@@ -17,7 +17,7 @@ use crate::scene::{BodyKind, Scene};
 use std::ops::Range;
 
 /// Per-material constants the hot loop needs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct MaterialParams {
     pub lame: Lame,
     /// viscous coefficient η (Pa·s)
@@ -26,7 +26,7 @@ pub struct MaterialParams {
     pub young: f64,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct BodyInfo {
     pub name: String,
     /// `particle` id of the output (walls negative).
@@ -40,7 +40,8 @@ pub struct BodyInfo {
     pub mass: f64,
 }
 
-#[derive(Debug, Clone)]
+/// Serialized whole into checkpoints (with the solver's [`crate::solver::State`]).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Model {
     // ---- nodes
     pub x: Vec<Vec2>,

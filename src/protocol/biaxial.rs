@@ -115,13 +115,15 @@ pub fn begin(s: &mut Solver, records: &mut Records) -> Biaxial {
         right: idx("right"),
     };
     let lo = |axis: usize| {
-        s.free_nodes
+        s.derived
+            .free_nodes
             .iter()
             .map(|&n| s.model.x[n as usize][axis])
             .fold(f64::INFINITY, f64::min)
     };
     let (x_lo, y_lo) = (lo(0), lo(1));
     let x_hi = s
+        .derived
         .free_nodes
         .iter()
         .map(|&n| s.model.x[n as usize][0])
@@ -182,7 +184,7 @@ impl Biaxial {
         else {
             unreachable!("a biaxial state belongs to a biaxial stage")
         };
-        let mut motion = s.motion.clone();
+        let mut motion = s.state.motion.clone();
         motion[self.walls.top] = Motion::Velocity([0.0, -platen_velocity]);
         motion[self.walls.bottom] = Motion::Fixed;
         s.set_motion(motion);
@@ -213,7 +215,7 @@ impl Biaxial {
             cx.ctx.records.stress,
             "{},{},{},{},{},{},{},{},{},{},{}",
             cx.ctx.global_step,
-            num(s.time),
+            num(s.state.time),
             num(row.axial),
             num(row.volumetric),
             num(row.sigma1),

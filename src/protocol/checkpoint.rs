@@ -10,14 +10,13 @@
 //! than stated (truncated) or whose checksum differs (corrupted), and a checkpoint of another case.
 
 use super::stage::{Context, Saver, StageState};
-use crate::case::{Case, Motion};
+use crate::case::Case;
 use crate::error::{CaseError, Failure, RunError};
-use crate::fracture::FailureMode;
-use crate::geom::Vec2;
 use crate::io::atomic;
 use crate::io::record::Records;
 use crate::io::summary::StageSummary;
-use crate::solver::{Pair, Solver};
+use crate::model::Model;
+use crate::solver::{Solver, State};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -25,8 +24,9 @@ pub const FILE: &str = "checkpoint.json";
 
 /// Identifies a checkpoint file.
 pub const FORMAT: &str = "fdem-checkpoint";
-/// Layout version of the payload; bump it when [`Checkpoint`] or [`SolverState`] change.
-pub const FORMAT_VERSION: u32 = 2;
+/// Layout version of the payload; bump it when [`Checkpoint`], [`State`] or [`Model`] change
+/// (3: the model and the solver state serialized as they are).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The first line of a checkpoint file.
 #[derive(Serialize, Deserialize, Debug, PartialEq)]
@@ -105,130 +105,28 @@ fn decode(bytes: &[u8]) -> Result<&[u8], String> {
     Ok(payload)
 }
 
-/// The evolving part of the solver (the rest is rebuilt from the case).
+/// The whole evolving state of the solver: the model's arrays and the [`State`], serialized as
+/// they are (the model's topology travels with its arrays). Restoring rebuilds the rest
+/// ([`Solver::from_parts`]).
 #[derive(Serialize, Deserialize)]
-pub struct SolverState {
-    x: Vec<Vec2>,
-    x_ref: Vec<Vec2>,
-    v: Vec<Vec2>,
-    mass: Vec<f64>,
-    inv_x0: Vec<[f64; 4]>,
-    a0: Vec<f64>,
-    pairs: Vec<(u32, u32, [f64; 6])>,
-    buffer: f64,
-    travel: f64,
-    detections: u64,
-    time: f64,
-    step_count: u64,
-    work: f64,
-    dissipated: f64,
-    inflation: Option<(bool, f64)>,
-    mass_scale: f64,
-    motion: Vec<Motion>,
-    /// Joint states `(damage, broken, mode)` (mode 0 none, 1 I, 2 II, 3 mixed); absent without
-    /// `[fracture]`, so such checkpoints are unchanged.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    joints: Option<Vec<([f64; 3], bool, u8)>>,
-    #[serde(default)]
-    joints_broken: u64,
-    /// Selective mass scaling in force: the triangles' density factors and the nodal masses
-    /// gravity acts on; absent when the stage has none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    selective: Option<(Vec<f64>, Vec<f64>)>,
+struct Evolving {
+    model: Model,
+    state: State,
 }
 
-fn mode_code(m: Option<FailureMode>) -> u8 {
-    match m {
-        None => 0,
-        Some(FailureMode::I) => 1,
-        Some(FailureMode::II) => 2,
-        Some(FailureMode::Mixed) => 3,
-    }
-}
-
-fn mode_of(c: u8) -> Option<FailureMode> {
-    match c {
-        1 => Some(FailureMode::I),
-        2 => Some(FailureMode::II),
-        3 => Some(FailureMode::Mixed),
-        _ => None,
-    }
-}
-
-impl SolverState {
-    fn of(s: &Solver) -> SolverState {
-        let m = &s.model;
-        SolverState {
-            x: m.x.clone(),
-            x_ref: m.x_ref.clone(),
-            v: m.v.clone(),
-            mass: m.mass.clone(),
-            inv_x0: m.inv_x0.clone(),
-            a0: m.a0.clone(),
-            pairs: s.pairs.iter().map(|p| (p.a, p.b, p.slip)).collect(),
-            buffer: s.buffer,
-            travel: s.travel.min(f64::MAX), // JSON has no infinity; both force a detection
-            detections: s.detections,
-            time: s.time,
-            step_count: s.step_count,
-            work: s.ledger.work,
-            dissipated: s.ledger.dissipated,
-            inflation: s.inflation.as_ref().map(|i| (i.first, i.max_radius)),
-            mass_scale: s.mass_scale,
-            motion: s.motion.clone(),
-            joints: m.fracture.as_ref().map(|fr| {
-                fr.state
-                    .iter()
-                    .map(|st| (st.damage, st.broken, mode_code(st.mode)))
-                    .collect()
-            }),
-            joints_broken: s.joints_broken,
-            selective: s
-                .weight_mass
-                .as_ref()
-                .map(|w| (s.tri_mass_factor.clone(), w.clone())),
+impl Evolving {
+    fn of(s: &Solver) -> Evolving {
+        Evolving {
+            model: s.model.clone(),
+            state: s.state.clone(),
         }
     }
 
+    /// Replaces the evolving state of `s`, a solver freshly built from the same case (its
+    /// configuration stays), and rebuilds the derived lists.
     fn restore(self, s: &mut Solver) {
-        s.set_motion(self.motion);
-        let m = &mut s.model;
-        m.x = self.x;
-        m.x_ref = self.x_ref;
-        m.v = self.v;
-        m.mass = self.mass;
-        m.inv_x0 = self.inv_x0;
-        m.a0 = self.a0;
-        s.pairs = self
-            .pairs
-            .into_iter()
-            .map(|(a, b, slip)| Pair { a, b, slip })
-            .collect();
-        s.buffer = self.buffer;
-        s.travel = self.travel;
-        s.detections = self.detections;
-        s.time = self.time;
-        s.step_count = self.step_count;
-        s.ledger.work = self.work;
-        s.ledger.dissipated = self.dissipated;
-        if let (Some(inf), Some((first, r))) = (s.inflation.as_mut(), self.inflation) {
-            inf.first = first;
-            inf.max_radius = r;
-        }
-        s.mass_scale = self.mass_scale;
-        s.joints_broken = self.joints_broken;
-        (s.tri_mass_factor, s.weight_mass) = match self.selective {
-            Some((f, w)) => (f, Some(w)),
-            None => (Vec::new(), None),
-        };
-        if let (Some(fr), Some(js)) = (s.model.fracture.as_mut(), self.joints) {
-            for (st, (damage, broken, mode)) in fr.state.iter_mut().zip(js) {
-                st.damage = damage;
-                st.broken = broken;
-                st.mode = mode_of(mode);
-            }
-            s.model.refresh_fracture();
-        }
+        let config = s.config.clone();
+        *s = Solver::from_parts(self.model, self.state, config);
     }
 }
 
@@ -239,7 +137,7 @@ pub struct Checkpoint {
     /// Index of the stage in progress.
     pub stage: usize,
     pub stage_state: StageState,
-    solver: SolverState,
+    solver: Evolving,
     energy: String,
     bodies: String,
     stress: String,
@@ -303,7 +201,7 @@ impl Saver for Writer {
             fingerprint: self.fingerprint.clone(),
             stage: self.stage,
             stage_state: st.clone(),
-            solver: SolverState::of(s),
+            solver: Evolving::of(s),
             energy: ctx.records.energy.clone(),
             bodies: ctx.records.bodies.clone(),
             stress: ctx.records.stress.clone(),

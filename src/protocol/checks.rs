@@ -5,7 +5,7 @@
 use crate::case::Stage;
 use crate::error::RunError;
 use crate::geom::{self, Vec2};
-use crate::solver::{energy, Solver};
+use crate::solver::{energy, Modes, Solver};
 
 /// The region nodes must stay in: the initial bounding box grown by its own size on every side.
 #[derive(Debug, Clone, Copy)]
@@ -34,8 +34,8 @@ impl Domain {
 pub fn located(s: &Solver, stage: &Stage, what: String, location: String) -> RunError {
     RunError::Unstable {
         stage: stage.name.clone(),
-        step: s.step_count,
-        time: s.time,
+        step: s.state.step_count,
+        time: s.state.time,
         what,
         location,
     }
@@ -64,9 +64,9 @@ fn where_node(s: &Solver, n: usize) -> String {
     )
 }
 
-/// Kinetic + strain + contact energy.
-pub fn total_energy(s: &Solver) -> f64 {
-    energy::kinetic(s) + energy::strain(s) + energy::contact(s)
+/// Kinetic + strain + contact energy, under the solver modes `modes`.
+pub fn total_energy(s: &Solver, modes: Modes) -> f64 {
+    energy::kinetic(s) + energy::strain(s, modes) + energy::contact(s, modes)
 }
 
 /// Deepest overlap relative to the diameter of the smaller non-wall body. The depth of a pair is
@@ -76,7 +76,7 @@ pub fn total_energy(s: &Solver) -> f64 {
 pub fn max_relative_overlap(s: &Solver) -> f64 {
     let m = &s.model;
     let mut worst: f64 = 0.0;
-    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
+    for (p, r) in s.state.pairs.iter().zip(&s.pair_out) {
         if !r.out.touching {
             continue;
         }
@@ -86,8 +86,8 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
         );
         let d = [ba, bb]
             .iter()
-            .filter(|&&b| !s.kinematic[b])
-            .map(|&b| s.body_diameter[b])
+            .filter(|&&b| !s.derived.kinematic[b])
+            .map(|&b| s.config.body_diameter[b])
             .fold(f64::INFINITY, f64::min);
         if d.is_finite() {
             worst = worst.max(
@@ -111,7 +111,7 @@ pub fn deepest_pair(s: &Solver) -> (f64, Option<(u32, u32)>) {
         geom::min_altitude(x[0], x[1], x[2])
     };
     let mut worst = (0.0, None);
-    for (p, r) in s.pairs.iter().zip(&s.pair_out) {
+    for (p, r) in s.state.pairs.iter().zip(&s.pair_out) {
         if r.out.touching {
             let d = geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
                 .max(r.out.depth)
@@ -133,6 +133,7 @@ pub fn max_depth_ratio(s: &Solver) -> f64 {
 fn solid_and_overlap(s: &Solver) -> (f64, f64) {
     let m = &s.model;
     let solid: f64 = s
+        .derived
         .active_tris
         .iter()
         .map(|&t| {
@@ -141,6 +142,7 @@ fn solid_and_overlap(s: &Solver) -> (f64, f64) {
         })
         .sum();
     let overlap: f64 = s
+        .state
         .pairs
         .iter()
         .map(|p| geom::triangle_overlap_area(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)))
@@ -165,15 +167,15 @@ pub fn overlap_area_fraction(s: &Solver) -> f64 {
     }
 }
 
-/// The periodic checks. `growing`: particles are still being inflated (overlap and energy
-/// growth are expected then).
+/// The periodic checks, with the energy measured under the stage's `modes`. `growing`:
+/// particles are still being inflated (overlap and energy growth are expected then).
 pub fn check(
     s: &Solver,
     stage: &Stage,
     domain: &Domain,
-    e_ref: f64,
-    work: f64,
+    (e_ref, work): (f64, f64),
     growing: bool,
+    modes: Modes,
 ) -> Result<(), RunError> {
     let m = &s.model;
     for n in 0..m.x.len() {
@@ -215,7 +217,7 @@ pub fn check(
     if growing {
         return Ok(()); // growth feeds contact energy in: no energy check
     }
-    let e = total_energy(s);
+    let e = total_energy(s, modes);
     let allowed = 2.0 * (e_ref.max(0.0) + work.max(0.0)) + 1e-12;
     if e > allowed && e > 10.0 * (e_ref.abs() + work.abs()) + 1e-9 {
         return Err(located(s, stage, format!("energy grew without work: {e:.4e} J/m against {:.4e} J/m at the stage start plus work {work:.4e} J/m", e_ref), "whole model".into()));
@@ -230,12 +232,13 @@ pub fn check(
 /// masses gravity acts on).
 pub fn force_ratio(s: &Solver, gravity: Vec2) -> Option<f64> {
     let m = &s.model;
-    let w = s.weight_mass.as_deref().unwrap_or(&m.mass);
-    let n = s.free_nodes.len();
+    let w = s.state.weight_mass.as_deref().unwrap_or(&m.mass);
+    let n = s.derived.free_nodes.len();
     if n == 0 {
         return None;
     }
     let unbalanced: f64 = s
+        .derived
         .free_nodes
         .iter()
         .map(|&k| {

@@ -126,7 +126,9 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
         h0,
     };
     records.stress = HEADER.into();
-    let stored = crate::solver::energy::strain(s) + crate::solver::energy::contact(s);
+    // measured before the stage's modes are handed to a step: in the default ones
+    let modes = crate::solver::Modes::DEFAULT;
+    let stored = crate::solver::energy::strain(s, modes) + crate::solver::energy::contact(s, modes);
     let kinetic = crate::solver::energy::kinetic(s);
     let eq = super::relax::equilibrium(s, stage);
     let mut c = Compress {
@@ -147,8 +149,14 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
 /// The weight of the free bodies under the stage's gravity: Σ m g over their nodes, with the
 /// true masses (gravity is applied as g/κ to masses κ× the true ones).
 pub(super) fn weight(s: &Solver, stage: &Stage) -> [f64; 2] {
-    let w = s.weight_mass.as_deref().unwrap_or(&s.model.mass);
-    let m: f64 = s.free_nodes.iter().map(|&n| w[n as usize]).sum::<f64>() / stage.mass_scaling;
+    let w = s.state.weight_mass.as_deref().unwrap_or(&s.model.mass);
+    let m: f64 = s
+        .derived
+        .free_nodes
+        .iter()
+        .map(|&n| w[n as usize])
+        .sum::<f64>()
+        / stage.mass_scaling;
     [m * stage.gravity[0], m * stage.gravity[1]]
 }
 
@@ -180,7 +188,7 @@ impl Compress {
         let _ = writeln!(
             records.stress,
             "{step},{},{},{},{},{},{},{},{},{}",
-            num(s.time),
+            num(s.state.time),
             num(row.strain),
             num(row.stress),
             num(row.lateral),

@@ -20,7 +20,7 @@ impl Protocol for Dynamic {
     ) -> Option<EndedBy> {
         match cx.stage.kind {
             StageKind::Dynamic { duration: Some(d) } => {
-                (s.time - cx.common.start_time >= d - 0.5 * set.dt).then_some("duration")
+                (s.state.time - cx.common.start_time >= d - 0.5 * set.dt).then_some("duration")
             }
             _ => None,
         }

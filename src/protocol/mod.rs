@@ -58,7 +58,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     let mut solver = build::for_scene(case, &scene);
     // refuse a fixed time step above any stage's critical estimate before writing anything
     for st in &case.stages {
-        let mut probe = Solver::new(solver.model.clone(), solver.law);
+        let mut probe = Solver::new(solver.model.clone(), solver.config.law);
         probe.set_motion(stage::stage_motion(&probe, st));
         stage::time_step(case, &probe, st)?;
     }
@@ -93,7 +93,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     let outcome = run_stages(case, &mut solver, &mut ctx, &mut writer, checkpoint);
     // last frame (unless one was just taken at this time, or the run was interrupted)
     if !matches!(outcome, Err(Failure::Interrupted))
-        && ctx.records.frames.last().map(|f| f.0) != Some(solver.time)
+        && ctx.records.frames.last().map(|f| f.0) != Some(solver.state.time)
     {
         ctx.records.frame(&solver)?;
     }

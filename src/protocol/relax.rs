@@ -39,7 +39,8 @@ pub fn extent(s: &Solver, body: usize, axis: usize) -> (f64, f64) {
 
 /// Highest point of the free bodies.
 pub fn sample_top(s: &Solver) -> f64 {
-    s.free_nodes
+    s.derived
+        .free_nodes
         .iter()
         .map(|&n| s.model.x[n as usize][1])
         .fold(f64::NEG_INFINITY, f64::max)

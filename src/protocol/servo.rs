@@ -31,10 +31,10 @@ pub struct Wall {
 
 /// The servo walls of the current motions, in body order.
 pub fn walls(s: &Solver) -> Vec<Wall> {
-    let h_free = min_height(s, |b| !s.kinematic[b]);
+    let h_free = min_height(s, |b| !s.derived.kinematic[b]);
     let edge = longest_edge(s);
     (0..s.model.bodies.len())
-        .filter(|&b| matches!(s.motion[b], Motion::Servo { .. }))
+        .filter(|&b| matches!(s.state.motion[b], Motion::Servo { .. }))
         .map(|b| {
             let h_wall = min_height(s, |t| t == b);
             let inv = |h: f64| {
@@ -47,7 +47,7 @@ pub fn walls(s: &Solver) -> Vec<Wall> {
             Wall {
                 body: b,
                 normal: normal(s, b),
-                stiffness: 3.0 * s.law.pn * (inv(h_wall) + inv(h_free)),
+                stiffness: 3.0 * s.config.law.pn * (inv(h_wall) + inv(h_free)),
                 edge,
             }
         })
@@ -79,7 +79,7 @@ fn longest_edge(s: &Solver) -> f64 {
     let m = &s.model;
     let mut e = 0.0f64;
     for (t, tri) in m.tri.iter().enumerate() {
-        if s.kinematic[m.tri_body[t] as usize] {
+        if s.derived.kinematic[m.tri_body[t] as usize] {
             continue;
         }
         let [a, b, c] = tri.map(|n| m.x[n as usize]);
@@ -100,6 +100,7 @@ pub fn current_stiffness(s: &Solver, w: &Wall, span: f64) -> f64 {
     let face = if sign > 0.0 { hi } else { lo };
     let (a_lo, a_hi) = extent(s, w.body, 1 - axis);
     let touching = s
+        .derived
         .free_nodes
         .iter()
         .filter(|&&n| {
@@ -129,8 +130,9 @@ fn normal(s: &Solver, b: usize) -> [f64; 2] {
     let (x, y) = (extent(s, b, 0), extent(s, b, 1));
     let axis = usize::from(y.1 - y.0 < x.1 - x.0);
     let own = if axis == 0 { x } else { y };
-    let n = s.free_nodes.len().max(1) as f64;
+    let n = s.derived.free_nodes.len().max(1) as f64;
     let centroid = s
+        .derived
         .free_nodes
         .iter()
         .map(|&i| s.model.x[i as usize][axis])
@@ -162,6 +164,7 @@ pub fn span(s: &Solver, w: &Wall) -> f64 {
         }
     }
     let (lo, hi) = s
+        .derived
         .free_nodes
         .iter()
         .map(|&i| s.model.x[i as usize][along])
@@ -201,7 +204,7 @@ pub fn update(s: &mut Solver, walls: &[Wall], dt: f64) {
         let Motion::Servo {
             stress: target,
             max_velocity,
-        } = s.motion[w.body]
+        } = s.state.motion[w.body]
         else {
             continue;
         };
@@ -222,7 +225,7 @@ pub fn held(s: &Solver, walls: &[Wall]) -> Option<Vec<ServoHeld>> {
     let forces = s.body_forces();
     let rows = walls
         .iter()
-        .filter_map(|w| match s.motion[w.body] {
+        .filter_map(|w| match s.state.motion[w.body] {
             Motion::Servo { stress: target, .. } => Some(ServoHeld {
                 body: s.model.bodies[w.body].name.clone(),
                 target_stress: target,

@@ -58,7 +58,7 @@ fn growth_interval(scale: f64) -> i64 {
 pub fn begin(s: &mut Solver, case: &Case, stage: &Stage, common: &mut Common) -> Settle {
     let mut growth = None;
     if let Some(n) = stage.inflation_steps.filter(|&n| n > 0) {
-        if let Some(lambda) = s.inflation.as_ref().map(|i| i.lambda) {
+        if let Some(lambda) = s.state.inflation.as_ref().map(|i| i.lambda) {
             let s0 = 1.0 / lambda;
             s.scale_particles(s0);
             growth = Some((s0, lambda.powf(1.0 / n as f64)));
@@ -83,7 +83,7 @@ impl Protocol for Settle {
     }
 
     fn prepare(&self, s: &Solver, stage: &Stage, set: &mut StepSettings) {
-        let grows = stage.inflation_steps.is_some_and(|n| n > 0) && s.inflation.is_some();
+        let grows = stage.inflation_steps.is_some_and(|n| n > 0) && s.state.inflation.is_some();
         if grows && self.growth.is_none() {
             set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING); // resumed after growth
         }
@@ -121,7 +121,7 @@ impl Protocol for Settle {
                 s.reset_velocities();
                 set.local_damping = set.local_damping.max(POST_GROWTH_DAMPING);
                 set.dt = cx.common.dt;
-                cx.common.e_ref = checks::total_energy(s);
+                cx.common.e_ref = checks::total_energy(s, set.modes);
             }
         }
         Ok(())

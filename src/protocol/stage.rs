@@ -2,8 +2,8 @@
 //! (one file per kind: [`super::settle`], [`super::relax`], [`super::compress`],
 //! [`super::dynamic`]).
 //!
-//! The driver owns what is common: the motions, the inertia and the time step of the stage, the
-//! solver modes (restored on every exit path), kinetic damping, velocity resets, the stability
+//! The driver owns what is common: the motions, the inertia (restored on every exit path) and
+//! the time step of the stage, the solver modes (a value handed to every step), kinetic damping, velocity resets, the stability
 //! checks, the records and frames, checkpoints and interruption, and the stage's summary. A kind
 //! only says how it begins, what it does before and after each step, when it is done, how it
 //! ends, and what it adds to the summary. A new stage kind is a new file and one arm in
@@ -38,32 +38,9 @@ pub struct Context<'a> {
     pub previous_ended_by: Option<String>,
 }
 
-/// The solver modes a stage runs in. Set at the stage's start, back to [`Modes::DEFAULT`] on
-/// every exit path.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Modes {
-    /// The surface-aware contact potential (packing: deep overlaps find no valleys).
-    pub surface_potential: bool,
-    /// Coulomb friction on.
-    pub friction: bool,
-    /// Joints soften and break (false: they hold elastically, as while packing).
-    pub joint_breakage: bool,
-}
-
-impl Modes {
-    /// The solver's modes outside any stage.
-    pub const DEFAULT: Modes = Modes {
-        surface_potential: false,
-        friction: true,
-        joint_breakage: true,
-    };
-
-    fn apply(self, s: &mut Solver) {
-        s.surface_potential = self.surface_potential;
-        s.friction = self.friction;
-        s.joint_breakage = self.joint_breakage;
-    }
-}
+/// The solver modes a stage runs in: the driver hands them to every step of the stage in
+/// [`StepSettings::modes`]; the solver keeps none.
+pub use crate::solver::Modes;
 
 /// How a stage ended (`ended_by` in summary.json).
 pub type EndedBy = &'static str;
@@ -105,7 +82,7 @@ pub trait Protocol {
     ) -> Option<EndedBy>;
     /// After the last step of a normal exit, with the stage's inertia still in force.
     fn end(&mut self, _s: &mut Solver, _cx: &mut StepCx) {}
-    /// The kind's own fields of the summary (after the modes and the inertia are restored); an
+    /// The kind's own fields of the summary (after the inertia is restored); an
     /// error if the stage did not reach its goal.
     fn summarize(&self, s: &Solver, cx: &mut StepCx, out: &mut StageSummary)
         -> Result<(), Failure>;
@@ -287,9 +264,9 @@ pub fn begin_stage(
     let mut common = Common {
         dt,
         step_dt: dt,
-        start_time: s.time,
+        start_time: s.state.time,
         e_ref: 0.0,
-        work0: s.ledger.work,
+        work0: s.state.ledger.work,
         steps: 0,
         wall_before: 0.0,
         selective,
@@ -301,12 +278,13 @@ pub fn begin_stage(
         servo: servo::walls(s),
     };
     let kind = KindState::begin(s, stage, ctx, &mut common);
-    common.e_ref = checks::total_energy(s);
+    // measured before the stage's modes are handed to a step: in the default ones
+    common.e_ref = checks::total_energy(s, Modes::DEFAULT);
     Ok(StageState { common, kind })
 }
 
-/// Steps a stage from `st` to its end. The solver's modes and inertia are restored on every exit
-/// path, an error or an interruption included.
+/// Steps a stage from `st` to its end, handing the kind's modes to every step. The solver's
+/// inertia is restored on every exit path, an error or an interruption included.
 pub fn continue_stage(
     s: &mut Solver,
     stage: &Stage,
@@ -316,7 +294,6 @@ pub fn continue_stage(
 ) -> Result<Finished, Failure> {
     let wall0 = Instant::now();
     let timers0 = s.timers;
-    st.kind.protocol().modes(stage).apply(s);
     ctx.progress.start_stage(&stage.name, stage.max_steps);
     let outcome = drive(s, stage, ctx, &mut st, saver, wall0);
     if outcome.is_ok() {
@@ -329,7 +306,6 @@ pub fn continue_stage(
     }
     ctx.progress.finish();
     s.set_inertia(1.0, 0.0);
-    Modes::DEFAULT.apply(s);
     let (ended_by, set) = outcome?;
     let wall = st.common.wall_before + wall0.elapsed().as_secs_f64();
     let mut out = base_summary(s, stage, &st.common, &set, ended_by, wall, timers0);
@@ -370,6 +346,7 @@ fn drive(
         track_energy: track,
         measure: false,
         local_damping: stage.local_damping,
+        modes: st.kind.protocol().modes(stage),
     };
     st.kind.protocol().prepare(s, stage, &mut set);
     let kinetic = st.kind.protocol().tracks_kinetic_energy() || stage.kinetic_damping;
@@ -400,9 +377,10 @@ fn drive(
             kinetic_damping(s, stage, &mut st.common);
         }
         if steps.is_multiple_of(case.solver.check_every) {
-            let work = s.ledger.work - st.common.work0;
+            let work = s.state.ledger.work - st.common.work0;
             let growing = matches!(&st.kind, KindState::Settle(k) if k.growth.is_some());
-            checks::check(s, stage, &ctx.domain, st.common.e_ref, work, growing)?;
+            let energy = (st.common.e_ref, work);
+            checks::check(s, stage, &ctx.domain, energy, growing, set.modes)?;
         }
         record(s, stage, ctx, steps)?;
         let done = {
@@ -424,7 +402,7 @@ fn drive(
             KindState::Settle(k) => k.growth.map(|g| g.0),
             _ => None,
         };
-        ctx.progress.update(steps, s.time, scale);
+        ctx.progress.update(steps, s.state.time, scale);
     }
 }
 
@@ -458,7 +436,7 @@ fn record(s: &mut Solver, stage: &Stage, ctx: &mut Context, steps: u64) -> Resul
         ctx.history = hist;
     }
     if let Some(t) = ctx.next_frame {
-        if s.time >= t {
+        if s.state.time >= t {
             ctx.records.frame(s)?;
             ctx.next_frame = Some(t + ctx.case.output.frame_every);
         }
@@ -499,7 +477,7 @@ fn base_summary(
     wall: f64,
     timers0: crate::solver::Timers,
 ) -> StageSummary {
-    let tris = s.active_tris.len() as f64;
+    let tris = s.derived.active_tris.len() as f64;
     let t = s.timers;
     let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64();
     StageSummary {
@@ -507,7 +485,7 @@ fn base_summary(
         kind: stage.kind.word().to_string(),
         steps: c.steps,
         time_step: set.dt,
-        sim_time: s.time - c.start_time,
+        sim_time: s.state.time - c.start_time,
         wall_seconds: wall,
         element_steps_per_second: if wall > 0.0 {
             tris * c.steps as f64 / wall
@@ -528,8 +506,8 @@ fn base_summary(
                 .as_ref()
                 .map(|_| phase(t.joint, timers0.joint)),
         },
-        contact_pairs: s.pairs.len(),
-        detections: s.detections,
+        contact_pairs: s.state.pairs.len(),
+        detections: s.state.detections,
         kinetic_damping_resets: stage.kinetic_damping.then_some(c.resets),
         joints_broken: s.model.fracture.as_ref().map(|fr| fr.broken_count()),
         settle: None,

@@ -1,6 +1,7 @@
-//! The driver restores the solver's modes and inertia on every exit path.
+//! The driver restores the solver's inertia on every exit path; the stage's modes are a value
+//! handed to each step ([`crate::solver::StepSettings::modes`]), so none can stay behind.
 
-use super::stage::{self, Context, Modes};
+use super::stage::{self, Context};
 use crate::case;
 use crate::error::Failure;
 use crate::io::record::Records;
@@ -41,28 +42,27 @@ fn an_interrupted_stage_restores_modes_and_inertia() {
     let flag = AtomicBool::new(false);
     let mut ctx = context(&case, &flag, dir.path());
     let st = stage::begin_stage(&mut s, &case.stages[0], &mut ctx).unwrap();
-    assert_eq!(s.mass_scale, 4.0, "the stage's inertia is in force");
+    assert_eq!(s.state.mass_scale, 4.0, "the stage's inertia is in force");
     let r = stage::continue_stage(&mut s, &case.stages[0], &mut ctx, st, &mut ());
     assert!(matches!(r, Err(Failure::Interrupted)));
     assert_eq!(ctx.global_step, 5);
-    assert_eq!(s.mass_scale, 1.0);
+    assert_eq!(s.state.mass_scale, 1.0);
     assert_eq!(s.model.mass, true_mass);
-    assert_eq!(
-        (s.surface_potential, s.friction, s.joint_breakage),
-        (
-            Modes::DEFAULT.surface_potential,
-            Modes::DEFAULT.friction,
-            Modes::DEFAULT.joint_breakage
-        )
-    );
+    assert_eq!(s.state.step_count, 5);
 }
 
 #[test]
 fn a_failing_stage_restores_modes_and_inertia() {
     // a settle stage (its modes are the furthest from the defaults: surface potential on,
     // joints hold) whose first check fails: the domain the nodes must stay in is made too small
-    let text =
-        CASE.replace("kind = \"relax\"", "kind = \"settle\"") + "[solver]\ncheck_every = 1\n";
+    // with selective mass scaling on top of the uniform one
+    let text = CASE
+        .replace("kind = \"relax\"", "kind = \"settle\"")
+        .replace(
+            "mass_scaling = 4.0\n",
+            "mass_scaling = 4.0\nselective_mass_scaling = 0.5\n",
+        )
+        + "[solver]\ncheck_every = 1\n";
     let case = case::from_text("t.toml", &text).unwrap();
     let scene = crate::scene::build(&case).unwrap();
     let mut s = build::for_scene(&case, &scene);
@@ -74,13 +74,19 @@ fn a_failing_stage_restores_modes_and_inertia() {
         lo: [0.0, 0.0],
         hi: [1e-6, 1e-6],
     };
+    let true_mass = s.model.mass.clone();
     let st = stage::begin_stage(&mut s, &case.stages[0], &mut ctx).unwrap();
+    assert!(
+        s.state.weight_mass.is_some(),
+        "selective scaling is in force"
+    );
     let r = stage::continue_stage(&mut s, &case.stages[0], &mut ctx, st, &mut ());
     match r {
         Err(Failure::Run(e)) => assert!(e.to_string().contains("left the domain"), "{e}"),
         other => panic!("expected the domain check to fail, got {:?}", other.err()),
     }
     assert_eq!(ctx.global_step, 1);
-    assert_eq!(s.mass_scale, 1.0);
-    assert!(!s.surface_potential && s.friction && s.joint_breakage);
+    assert_eq!(s.state.mass_scale, 1.0);
+    assert!(s.state.weight_mass.is_none() && s.state.tri_mass_factor.is_empty());
+    assert_eq!(s.model.mass, true_mass);
 }

@@ -25,7 +25,7 @@ pub fn wall_friction(case: &Case) -> f64 {
 pub fn for_scene(case: &Case, scene: &Scene) -> Solver {
     let model = Model::from_scene(case, scene);
     let mut s = Solver::new(model, contact_law(case));
-    s.wall_mu = wall_friction(case);
+    s.config.wall_mu = wall_friction(case);
     if let Some(rep) = &scene.sample {
         let (bodies, centres) = scene
             .bodies
@@ -34,7 +34,7 @@ pub fn for_scene(case: &Case, scene: &Scene) -> Solver {
             .filter(|(_, b)| matches!(b.kind, BodyKind::Particle { .. }))
             .map(|(i, b)| (i as u32, b.centre))
             .unzip();
-        s.inflation = Some(Inflation {
+        s.state.inflation = Some(Inflation {
             lambda: rep.lambda,
             bodies,
             centres,

@@ -5,14 +5,15 @@
 //! stored in the tangential springs. With `[fracture]`, strain includes the joints' elastic
 //! energy and dissipated their fracture energy (and what a joint still stored when it broke).
 
-use super::Solver;
+use super::{Modes, Solver};
 use crate::contact as potential;
 use crate::fem::element;
 
 /// ½ Σ m v² over the free nodes.
 pub fn kinetic(s: &Solver) -> f64 {
     let m = &s.model;
-    s.free_nodes
+    s.derived
+        .free_nodes
         .iter()
         .map(|&n| {
             let (v, mass) = (m.v[n as usize], m.mass[n as usize]);
@@ -22,10 +23,11 @@ pub fn kinetic(s: &Solver) -> f64 {
 }
 
 /// Σ A₀ψ over the free bodies' triangles, plus the elastic energy of the intact joints
-/// ([`crate::fracture::joint_energy`]; their fracture energy is in `dissipated`).
-pub fn strain(s: &Solver) -> f64 {
+/// ([`crate::fracture::joint_energy`] under the joint law of `modes`; their fracture energy is
+/// in `dissipated`).
+pub fn strain(s: &Solver, modes: Modes) -> f64 {
     let m = &s.model;
-    let (Some(fr), Some(law)) = (m.fracture.as_ref(), s.joint_law()) else {
+    let (Some(fr), Some(law)) = (m.fracture.as_ref(), s.joint_law(modes)) else {
         return elements(s);
     };
     let joints: f64 = fr
@@ -33,7 +35,7 @@ pub fn strain(s: &Solver) -> f64 {
         .iter()
         .zip(&fr.state)
         .zip(&fr.body)
-        .filter(|((_, st), &b)| !st.broken && !s.kinematic[b as usize])
+        .filter(|((_, st), &b)| !st.broken && !s.derived.kinematic[b as usize])
         .map(|((n, st), _)| {
             let xs = n.map(|i| m.x[i as usize]);
             crate::fracture::joint_energy(&xs, &law, st)
@@ -44,7 +46,8 @@ pub fn strain(s: &Solver) -> f64 {
 
 fn elements(s: &Solver) -> f64 {
     let m = &s.model;
-    s.active_tris
+    s.derived
+        .active_tris
         .iter()
         .map(|&t| {
             let t = t as usize;
@@ -54,25 +57,26 @@ fn elements(s: &Solver) -> f64 {
         .sum()
 }
 
-/// Normal contact potential of every candidate pair, plus the tangential springs' energy of the
-/// last step.
-pub fn contact(s: &Solver) -> f64 {
+/// Normal contact potential of every candidate pair (the potential of `modes`), plus the
+/// tangential springs' energy of the last step.
+pub fn contact(s: &Solver, modes: Modes) -> f64 {
     let m = &s.model;
     let normal: f64 = s
+        .state
         .pairs
         .iter()
         .map(|p| {
             let (a, b) = (p.a as usize, p.b as usize);
-            if s.surface_potential {
+            if modes.surface_potential {
                 potential::pair_energy_masked(
                     &m.tri_x(a),
                     m.potential_mask(a),
                     &m.tri_x(b),
                     m.potential_mask(b),
-                    s.law.pn,
+                    s.config.law.pn,
                 )
             } else {
-                potential::pair_energy(&m.tri_x(a), &m.tri_x(b), s.law.pn)
+                potential::pair_energy(&m.tri_x(a), &m.tri_x(b), s.config.law.pn)
             }
         })
         .sum();
@@ -91,13 +95,14 @@ pub struct EnergyRow {
 }
 
 impl EnergyRow {
-    pub fn of(s: &Solver) -> EnergyRow {
+    /// The energy terms of the solver now, under `modes`.
+    pub fn of(s: &Solver, modes: Modes) -> EnergyRow {
         EnergyRow {
             kinetic: kinetic(s),
-            strain: strain(s),
-            contact: contact(s),
-            work: s.ledger.work,
-            dissipated: s.ledger.dissipated,
+            strain: strain(s, modes),
+            contact: contact(s, modes),
+            work: s.state.ledger.work,
+            dissipated: s.state.ledger.dissipated,
         }
     }
     /// kinetic + strain + contact + dissipated − work

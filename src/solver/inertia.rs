@@ -43,7 +43,7 @@ impl Solver {
     /// effect of the 4× faster platen, +3.3 % ± 1.1 % over twelve packings (`docs/validation/quasi_static.md`,
     /// quasi-static check).
     pub fn viscosity_factor(&self) -> f64 {
-        self.mass_scale.sqrt()
+        self.state.mass_scale.sqrt()
     }
 
     /// Sets the uniform inertial mass scaling κ: every nodal mass becomes κ × its true value
@@ -52,16 +52,16 @@ impl Solver {
     /// step by √κ; the caller passes gravity as g/κ so that weights stay true. Kinetic energy is
     /// then that of the scaled inertia.
     pub fn set_mass_scale(&mut self, kappa: f64) {
-        let r = kappa / self.mass_scale;
+        let r = kappa / self.state.mass_scale;
         for m in &mut self.model.mass {
             *m *= r;
         }
-        if let Some(w) = self.weight_mass.as_mut() {
+        if let Some(w) = self.state.weight_mass.as_mut() {
             for m in w {
                 *m *= r;
             }
         }
-        self.mass_scale = kappa;
+        self.state.mass_scale = kappa;
     }
 
     /// Selective mass scaling at quantile `q` of the free triangles' time-step limits (see the
@@ -69,10 +69,11 @@ impl Solver {
     /// the limits are ordered by value, then by triangle.
     pub fn set_selective_mass(&mut self, q: f64) -> Option<Selective> {
         self.clear_selective_mass();
-        if q <= 0.0 || self.active_tris.is_empty() {
+        if q <= 0.0 || self.derived.active_tris.is_empty() {
             return None;
         }
         let mut limits: Vec<(f64, u32)> = self
+            .derived
             .active_tris
             .iter()
             .map(|&t| {
@@ -92,7 +93,7 @@ impl Solver {
             }
             let t = t as usize;
             let f = (target / dt).powi(2);
-            let rho = m.materials[m.tri_mat[t] as usize].density * self.mass_scale;
+            let rho = m.materials[m.tri_mat[t] as usize].density * self.state.mass_scale;
             let extra = (f - 1.0) * rho * m.a0[t] / 3.0;
             for &n in &m.tri[t] {
                 m.mass[n as usize] += extra;
@@ -102,9 +103,14 @@ impl Solver {
             count += 1;
             max_factor = max_factor.max(f);
         }
-        let total: f64 = self.free_nodes.iter().map(|&n| weight[n as usize]).sum();
-        self.tri_mass_factor = factor;
-        self.weight_mass = Some(weight);
+        let total: f64 = self
+            .derived
+            .free_nodes
+            .iter()
+            .map(|&n| weight[n as usize])
+            .sum();
+        self.state.tri_mass_factor = factor;
+        self.state.weight_mass = Some(weight);
         Some(Selective {
             quantile: q,
             triangles: count,
@@ -115,10 +121,10 @@ impl Solver {
 
     /// Removes selective mass scaling: the nodal masses return to (κ ×) the true ones.
     pub fn clear_selective_mass(&mut self) {
-        if let Some(w) = self.weight_mass.take() {
+        if let Some(w) = self.state.weight_mass.take() {
             self.model.mass = w;
         }
-        self.tri_mass_factor.clear();
+        self.state.tri_mass_factor.clear();
     }
 
     /// The stage's inertia: uniform κ, then selective scaling at quantile `q` (replacing any

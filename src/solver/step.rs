@@ -84,10 +84,10 @@ impl Solver {
     pub fn step(&mut self, s: &StepSettings) {
         let t0 = Instant::now();
         if self.model.fracture.is_some() {
-            self.joint_forces(); // a joint that breaks forces the detection below
+            self.joint_forces(s.modes); // a joint that breaks forces the detection below
         }
         let tj = Instant::now();
-        if self.travel >= self.buffer {
+        if self.state.travel >= self.state.buffer {
             self.detect();
         }
         let t1 = Instant::now();
@@ -103,13 +103,17 @@ impl Solver {
                 .iter()
                 .map(|r| r.out.potential + r.out.tangential_energy)
                 .sum();
-            (super::energy::strain(self), contact, self.ledger)
+            (
+                super::energy::strain(self, s.modes),
+                contact,
+                self.state.ledger,
+            )
         });
         let measuring = tm.elapsed();
         let (ke, node_busy) = self.nodes(s, pending);
         if let Some((strain, contact, ledger)) = measured {
             self.last_energy = Some((
-                self.time,
+                self.state.time,
                 super::energy::EnergyRow {
                     kinetic: ke,
                     strain,
@@ -127,26 +131,32 @@ impl Solver {
         self.timers.detection += t1 - tj;
         self.timers.contact += c1 + c2;
         self.timers.integration += i2 + measuring;
-        self.time += s.dt;
-        self.step_count += 1;
+        self.state.time += s.dt;
+        self.state.step_count += 1;
     }
 
     /// Pass 1: CST internal forces of the free bodies' triangles (docs/theory.md §1) and potential contact
     /// forces with Coulomb friction of every candidate pair (docs/theory.md §2), side by side. Returns the
     /// busy time of each and the contact dissipation (not yet in the ledger).
     fn forces(&mut self, s: &StepSettings) -> ([Duration; 2], f64) {
-        let n = self.active_tris.len();
-        self.elem_f.resize(n, [[0.0; 2]; 3]);
-        self.elem_p.resize(n, 0.0);
+        let n = self.derived.active_tris.len();
+        self.scratch.elem_f.resize(n, [[0.0; 2]; 3]);
+        self.scratch.elem_p.resize(n, 0.0);
         self.pair_out
-            .resize(self.pairs.len(), PairResult::default());
+            .resize(self.state.pairs.len(), PairResult::default());
         let node_chunks = self.model.x.len().div_ceil(NODE_CHUNK);
-        self.pair_chunks
-            .resize_with(self.pairs.len().div_ceil(PAIR_CHUNK), PairChunk::default);
+        self.scratch.pair_chunks.resize_with(
+            self.state.pairs.len().div_ceil(PAIR_CHUNK),
+            PairChunk::default,
+        );
         let m = &self.model;
         let track = s.track_energy;
         let eta_f = self.viscosity_factor();
-        let (active, elem_f, elem_p) = (&self.active_tris, &mut self.elem_f, &mut self.elem_p);
+        let (active, elem_f, elem_p) = (
+            &self.derived.active_tris,
+            &mut self.scratch.elem_f,
+            &mut self.scratch.elem_p,
+        );
         let elements = || -> Vec<(Option<(u32, f64)>, Duration)> {
             active
                 .par_chunks(ELEM_CHUNK)
@@ -160,18 +170,21 @@ impl Solver {
                 })
                 .collect()
         };
-        let mut law = self.law;
-        let mut wall_law = self.law;
-        wall_law.mu = self.wall_mu;
-        if !self.friction {
+        let mut law = self.config.law;
+        let mut wall_law = self.config.law;
+        wall_law.mu = self.config.wall_mu;
+        if !s.modes.friction {
             law.mu = 0.0;
             wall_law.mu = 0.0;
         }
-        let (kin, tri_body) = (&self.kinematic, &m.tri_body);
-        let surface = self.surface_potential;
+        let (kin, tri_body) = (&self.derived.kinematic, &m.tri_body);
+        let surface = s.modes.surface_potential;
         let dt = s.dt;
-        let (pairs, pair_out, chunks) =
-            (&mut self.pairs, &mut self.pair_out, &mut self.pair_chunks);
+        let (pairs, pair_out, chunks) = (
+            &mut self.state.pairs,
+            &mut self.pair_out,
+            &mut self.scratch.pair_chunks,
+        );
         let contacts = || -> Duration {
             pairs
                 .par_chunks_mut(PAIR_CHUNK)
@@ -199,7 +212,7 @@ impl Solver {
         let mut dissipated = 0.0;
         let mut depth = 0.0;
         let mut deepest = None;
-        for pc in &self.pair_chunks {
+        for pc in &self.scratch.pair_chunks {
             for &d in &pc.dissipated {
                 dissipated += d;
             }
@@ -216,10 +229,10 @@ impl Solver {
     /// Adds this step's viscous (when tracked) and then contact dissipation to the ledger.
     fn add_dissipation(&mut self, s: &StepSettings, contact: f64) {
         if s.track_energy {
-            let p: f64 = self.elem_p.iter().sum();
-            self.ledger.dissipated += p * s.dt;
+            let p: f64 = self.scratch.elem_p.iter().sum();
+            self.state.ledger.dissipated += p * s.dt;
         }
-        self.ledger.dissipated += contact;
+        self.state.ledger.dissipated += contact;
     }
 
     /// Joint forces (docs/theory.md §4), in fixed chunks of joints, each joint writing its own four nodal
@@ -227,23 +240,23 @@ impl Solver {
     /// element forces and before the contact forces.
     /// Fracture energy goes to `dissipated`. A joint that breaks opens the contact surface
     /// (its faces become boundary edges) and forces a detection in this step.
-    fn joint_forces(&mut self) {
-        let Some(law) = self.joint_law() else {
+    fn joint_forces(&mut self, modes: super::Modes) {
+        let Some(law) = self.joint_law(modes) else {
             return;
         };
         let Some(fr) = self.model.fracture.as_mut() else {
             return;
         };
         let x = &self.model.x;
-        let kin = &self.kinematic;
+        let kin = &self.derived.kinematic;
         let nj = fr.nodes.len();
-        self.joint_f.resize(nj, [[0.0; 2]; 4]);
+        self.scratch.joint_f.resize(nj, [[0.0; 2]; 4]);
         let (nodes, body) = (&fr.nodes, &fr.body);
         // per chunk: (dissipated, number newly broken)
         let parts: Vec<(f64, u32)> = fr
             .state
             .par_chunks_mut(JOINT_CHUNK)
-            .zip(self.joint_f.par_chunks_mut(JOINT_CHUNK))
+            .zip(self.scratch.joint_f.par_chunks_mut(JOINT_CHUNK))
             .enumerate()
             .map(|(c, (sts, fs))| {
                 let mut acc = (0.0, 0u32);
@@ -269,13 +282,13 @@ impl Solver {
             .collect();
         let mut broken = 0;
         for (d, b) in parts {
-            self.ledger.dissipated += d;
+            self.state.ledger.dissipated += d;
             broken += b;
         }
         if broken > 0 {
-            self.joints_broken += broken as u64;
+            self.state.joints_broken += broken as u64;
             self.model.refresh_fracture();
-            self.travel = f64::INFINITY;
+            self.state.travel = f64::INFINITY;
         }
     }
 
@@ -290,11 +303,11 @@ impl Solver {
             &m.surface,
             |t| m.tri_x(t as usize),
             &m.tri_body,
-            &self.kinematic,
-            self.buffer,
+            &self.derived.kinematic,
+            self.state.buffer,
             same_body.as_ref(),
         );
-        let old = std::mem::take(&mut self.pairs);
+        let old = std::mem::take(&mut self.state.pairs);
         let mut pairs = Vec::with_capacity(found.len());
         let mut j = 0;
         for (a, b) in found {
@@ -308,9 +321,9 @@ impl Solver {
             };
             pairs.push(Pair { a, b, slip });
         }
-        self.pairs = pairs;
-        self.travel = 0.0;
-        self.detections += 1;
+        self.state.pairs = pairs;
+        self.state.travel = 0.0;
+        self.state.detections += 1;
     }
 
     /// Pass 2, per node chunk: gather the element forces (this also clears the forces of the step
@@ -322,21 +335,21 @@ impl Solver {
     fn nodes(&mut self, s: &StepSettings, pending: Option<f64>) -> (f64, [Duration; 3]) {
         let (dt, g, measure, alpha) = (s.dt, s.gravity, s.measure, s.local_damping);
         let m = &mut self.model;
-        let kin = &self.kinematic;
+        let kin = &self.derived.kinematic;
         let body = &m.node_body;
         let mass = &m.mass;
         // gravity acts on the true masses (× κ) when selective scaling has changed `mass`
-        let weight: &[f64] = self.weight_mass.as_deref().unwrap_or(mass);
-        let (ptr, items) = (&self.gather_ptr, &self.gather);
-        let ef = self.elem_f.as_flattened();
-        let pcs = &self.pair_chunks;
+        let weight: &[f64] = self.state.weight_mass.as_deref().unwrap_or(mass);
+        let (ptr, items) = (&self.derived.gather_ptr, &self.derived.gather);
+        let ef = self.scratch.elem_f.as_flattened();
+        let pcs = &self.scratch.pair_chunks;
         let joints = m
             .fracture
             .as_ref()
             .map(|fr| (&fr.gather_ptr[..], &fr.gather[..]));
-        let jf = self.joint_f.as_flattened();
+        let jf = self.scratch.joint_f.as_flattened();
         let track = s.track_energy && pending.is_some();
-        let elem_p = &self.elem_p;
+        let elem_p = &self.scratch.elem_p;
         // the viscous dissipation is one serial sum in element order: run it beside the nodes
         let (power, parts) = rayon::join(
             || track.then(|| elem_p.iter().sum::<f64>()),
@@ -388,24 +401,24 @@ impl Solver {
             },
         );
         if let Some(p) = power {
-            self.ledger.dissipated += p * s.dt;
+            self.state.ledger.dissipated += p * s.dt;
         }
         if let Some(d) = pending {
-            self.ledger.dissipated += d;
+            self.state.ledger.dissipated += d;
         }
         let (mut vmax2, mut ke) = (0.0f64, 0.0);
         let mut busy = [Duration::ZERO; 3];
         for (p, b) in parts {
-            self.ledger.work += p[0];
+            self.state.ledger.work += p[0];
             vmax2 = vmax2.max(p[1]);
             ke += p[2];
-            self.ledger.dissipated += p[3];
+            self.state.ledger.dissipated += p[3];
             for (s, b) in busy.iter_mut().zip(b) {
                 *s += b;
             }
         }
         // two bodies can approach each other: travel += 2 v_max Δt (docs/theory.md §3.2)
-        self.travel += 2.0 * vmax2.sqrt() * dt;
+        self.state.travel += 2.0 * vmax2.sqrt() * dt;
         (ke, busy)
     }
 }

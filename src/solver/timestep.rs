@@ -45,7 +45,7 @@ pub fn critical(s: &Solver) -> Critical {
     };
     if let Some(fr) = &m.fracture {
         for (j, n) in fr.nodes.iter().enumerate() {
-            if fr.state[j].broken || s.kinematic[fr.body[j] as usize] {
+            if fr.state[j].broken || s.derived.kinematic[fr.body[j] as usize] {
                 continue;
             }
             let mass = n
@@ -58,7 +58,7 @@ pub fn critical(s: &Solver) -> Critical {
             c.joint = c.joint.min(dt);
         }
     }
-    for &t in &s.active_tris {
+    for &t in &s.derived.active_tris {
         let (element, contact) = triangle_limits(s, t as usize);
         if element < c.element {
             c.element = element;
@@ -86,12 +86,13 @@ pub fn combined(element: f64, contact: f64) -> f64 {
 pub fn triangle_limits(s: &Solver, t: usize) -> (f64, f64) {
     let m = &s.model;
     let mat = &m.materials[m.tri_mat[t] as usize];
-    let rho = mat.density * s.mass_scale * s.tri_mass_factor.get(t).copied().unwrap_or(1.0);
+    let rho =
+        mat.density * s.state.mass_scale * s.state.tri_mass_factor.get(t).copied().unwrap_or(1.0);
     let x = m.tri_x(t);
     let h = geom::min_altitude(x[0], x[1], x[2]);
     let element = ts::element_limit(&x, mat.lame, mat.eta * s.viscosity_factor(), rho);
     let contact = if m.surface_edges[t] != 0 {
-        ts::contact_critical_dt(h, rho, s.law.pn)
+        ts::contact_critical_dt(h, rho, s.config.law.pn)
     } else {
         f64::INFINITY
     };

@@ -167,7 +167,7 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
     let max_travel = 0.01 * D;
     // the platen force averaged over the last WINDOW steps (a ring buffer, summed in order)
     let mut ring = vec![0.0f64; WINDOW];
-    while (s.time * v) < max_travel {
+    while (s.state.time * v) < max_travel {
         s.step(&set);
         // force of the disc on the top platen, upwards
         let mut fy = 0.0;
@@ -175,25 +175,25 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
             fy += s.model.f[n as usize][1];
         }
         raw_peak = raw_peak.max(fy);
-        ring[(s.step_count as usize) % WINDOW] = fy;
+        ring[(s.state.step_count as usize) % WINDOW] = fy;
         let mean = ring.iter().sum::<f64>() / WINDOW as f64;
-        if log::log_enabled!(log::Level::Debug) && s.step_count.is_multiple_of(1000) {
+        if log::log_enabled!(log::Level::Debug) && s.state.step_count.is_multiple_of(1000) {
             log::debug!(
                 "step {} travel {:.3e} fy {:.4e} mean {:.4e} broken {}",
-                s.step_count,
-                s.time * v,
+                s.state.step_count,
+                s.state.time * v,
                 fy,
                 mean,
-                s.joints_broken
+                s.state.joints_broken
             );
         }
         if mean > peak {
             peak = mean;
-            at = s.time * v;
+            at = s.state.time * v;
         }
         // past the peak: split (the force fell to a third) or clearly softening (travel 30 %
         // beyond the peak's)
-        if s.joints_broken > 0 && (mean < peak / 3.0 || s.time * v > 1.3 * at) {
+        if s.state.joints_broken > 0 && (mean < peak / 3.0 || s.state.time * v > 1.3 * at) {
             break;
         }
     }
@@ -213,7 +213,7 @@ pub fn run_disc(h: f64, v: f64, safety: f64, aligned: bool) -> Disc {
         peak,
         raw_peak,
         travel_at_peak: at,
-        steps: s.step_count,
+        steps: s.state.step_count,
         triangles: s.model.tri.len(),
         joints: fr.len(),
         broken,

@@ -4,7 +4,7 @@
 use super::elastic::row;
 use super::{auto_dt, settings, setup, Row};
 use crate::solver::energy::EnergyRow;
-use crate::solver::Solver;
+use crate::solver::{Modes, Solver};
 use std::time::Instant;
 
 const G: f64 = 9.81;
@@ -74,8 +74,8 @@ pub fn incline(quick: bool) -> Vec<Row> {
         let steps = (duration / dt) as usize;
         for i in 0..steps {
             s.step(&set);
-            if i % 50 == 0 && s.time > 0.02 {
-                samples.push((s.time, centroid_x(&s, 0)));
+            if i % 50 == 0 && s.state.time > 0.02 {
+                samples.push((s.state.time, centroid_x(&s, 0)));
             }
         }
         let a = fit_acceleration(&samples);
@@ -106,7 +106,7 @@ pub fn incline(quick: bool) -> Vec<Row> {
         // the balance of the sliding runs; in the sticking run the work is tiny and the bookkeeping
         // of the tangential springs' energy (k_t varies with the contact length) dominates it
         if expected > 0.0 && mu_wall.is_none() {
-            let e = EnergyRow::of(&s);
+            let e = EnergyRow::of(&s, Modes::DEFAULT);
             rows.push(row(
                 "block on incline",
                 &format!("energy balance / work, safety {safety}"),
@@ -133,7 +133,7 @@ pub fn collision(quick: bool) -> Vec<Row> {
              [[body]]\nname = \"b\"\npolygon = [[0.1, 0.0], [0.2, 0.0], [0.2, 0.1], [0.1, 0.1]]\nvelocity = [-1.0, 0.0]\nelement_size = 0.025\n"
         );
         let (_case, mut s) = setup(&text);
-        let e0 = EnergyRow::of(&s);
+        let e0 = EnergyRow::of(&s, Modes::DEFAULT);
         let mv0 = s.model.bodies[0].mass * 1.0;
         let dt = auto_dt(&s, 0.2);
         let mut set = settings(dt, [0.0, 0.0]);

@@ -5,7 +5,7 @@ use super::{auto_dt, settings, setup, timed, Row};
 use crate::fem::{element, Lame};
 use crate::geom::Vec2;
 use crate::mesh::mesh_polygon;
-use crate::solver::{energy, Solver};
+use crate::solver::{energy, Modes, Solver};
 
 const E: f64 = 20e9;
 const NU: f64 = 0.2;
@@ -166,7 +166,7 @@ pub fn rigid_rotation(quick: bool) -> Vec<Row> {
         let mut drift: f64 = 0.0;
         for _ in 0..steps {
             s.step(&set);
-            drift = drift.max((energy::kinetic(&s) + energy::strain(&s) - ke0).abs() / ke0);
+            drift = drift.max((energy::kinetic(&s) + energy::strain(&s, Modes::DEFAULT) - ke0).abs() / ke0);
         }
         vec![row("rigid rotation", &format!("spinning block: energy drift ({turns} turn)"), 0.0, drift, 1e-3)]
     }));
@@ -216,7 +216,7 @@ fn compress_block(confined: bool, quick: bool, plane_stress: bool) -> (f64, f64,
     let strain_target = 2e-4;
     let duration = 4e-3; // about 130 wave transits of the block
     let v = strain_target * 0.1 / duration;
-    let mut motion = s.motion.clone();
+    let mut motion = s.state.motion.clone();
     motion[top] = crate::case::Motion::Velocity([0.0, -v]);
     s.set_motion(motion);
     let dt = auto_dt(&s, 0.2);

@@ -65,6 +65,7 @@ pub(crate) fn settings(dt: f64, gravity: [f64; 2]) -> StepSettings {
         track_energy: true,
         measure: false,
         local_damping: 0.0,
+        modes: crate::solver::Modes::DEFAULT,
     }
 }
 

@@ -45,8 +45,8 @@ pub fn p_wave(quick: bool) -> Vec<Row> {
         let t_end = 1.5 * len / c;
         let (ramp, v0) = (20e-6, 0.1);
         let pusher = s.model.bodies[1].nodes.clone();
-        while s.time < t_end && arrival[1].is_nan() {
-            let vp = v0 * (s.time / ramp).min(1.0);
+        while s.state.time < t_end && arrival[1].is_nan() {
+            let vp = v0 * (s.state.time / ramp).min(1.0);
             for n in pusher.clone() {
                 s.model.v[n as usize] = [vp, 0.0];
             }
@@ -56,7 +56,7 @@ pub fn p_wave(quick: bool) -> Vec<Row> {
                     let mean = near[k].iter().map(|&n| s.model.v[n][0]).sum::<f64>()
                         / near[k].len() as f64;
                     if mean >= 0.05 {
-                        arrival[k] = s.time;
+                        arrival[k] = s.state.time;
                     }
                 }
             }

@@ -137,6 +137,7 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
         track_energy: false,
         measure: false,
         local_damping: 0.0,
+        modes: crate::solver::Modes::DEFAULT,
     };
     let nodes = s.model.bodies[0].nodes.clone();
     let left: Vec<usize> = nodes
@@ -153,7 +154,7 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
     let mut peak = 0.0f64;
     for _ in 0..200_000 {
         s.step(&set);
-        let u = v * s.time;
+        let u = v * s.state.time;
         for &n in &left {
             s.model.x[n] = s.model.x_ref[n];
             s.model.v[n] = [0.0, 0.0];
@@ -165,7 +166,7 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
         // internal + joint forces on the right end nodes pull them back: the load
         let f: f64 = right.iter().map(|&n| -s.model.f[n][0]).sum();
         peak = peak.max(f);
-        if s.joints_broken > 0 && f < 0.05 * peak {
+        if s.state.joints_broken > 0 && f < 0.05 * peak {
             break;
         }
     }
@@ -173,7 +174,7 @@ fn a_pulled_jointed_bar_breaks_near_the_tensile_strength() {
     let sigma = peak / 0.02;
     eprintln!(
         "bar: peak {sigma:e} Pa after {} steps, {} broken",
-        s.step_count,
+        s.state.step_count,
         fr.broken_count()
     );
     assert!(fr.broken_count() > 0);

@@ -22,6 +22,7 @@ fn solver() -> Solver {
 
 fn limits(s: &Solver) -> Vec<f64> {
     let mut l: Vec<f64> = s
+        .derived
         .active_tris
         .iter()
         .map(|&t| {
@@ -56,23 +57,28 @@ fn the_step_is_set_by_the_quantile_and_only_the_triangles_below_get_heavier() {
     assert!(limits(&s).iter().all(|&d| d >= target * (1.0 - 1e-12)));
     // only the small block's triangles (and all of them, its limits being the smallest) changed
     let small = s.model.bodies[1].tris.clone();
-    for &t in &s.active_tris {
-        let f = s.tri_mass_factor[t as usize];
+    for &t in &s.derived.active_tris {
+        let f = s.state.tri_mass_factor[t as usize];
         assert!(f >= 1.0);
         if !small.contains(&t) {
             assert_eq!(f, 1.0, "triangle {t} of the big block");
         }
     }
     // the added mass, booked per triangle, is what the masses grew by
-    let free: f64 = s.free_nodes.iter().map(|&n| true_mass[n as usize]).sum();
+    let free: f64 = s
+        .derived
+        .free_nodes
+        .iter()
+        .map(|&n| true_mass[n as usize])
+        .sum();
     let grown: f64 = s.model.mass.iter().sum::<f64>() - true_mass.iter().sum::<f64>();
     assert!((grown - sel.added_mass_fraction * free).abs() <= 1e-9 * grown);
     assert!(sel.added_mass_fraction > 0.0 && sel.max_factor > 1.0);
     // gravity's masses are the true ones; removing the scaling restores the masses exactly
-    assert_eq!(s.weight_mass.as_deref(), Some(&true_mass[..]));
+    assert_eq!(s.state.weight_mass.as_deref(), Some(&true_mass[..]));
     s.set_inertia(1.0, 0.0);
     assert_eq!(s.model.mass, true_mass);
-    assert!(s.weight_mass.is_none() && s.tri_mass_factor.is_empty());
+    assert!(s.state.weight_mass.is_none() && s.state.tri_mass_factor.is_empty());
     // on top of uniform scaling: κ = 16 lengthens every limit by 4 before the quantile is taken
     let sel16 = s.set_inertia(16.0, q).unwrap();
     assert_eq!(sel16.triangles, sel.triangles);
@@ -91,6 +97,7 @@ fn weights_stay_true_the_floor_carries_the_true_weight_at_rest() {
     for q in [0.0, 0.4] {
         let mut s = solver();
         let weight: f64 = s
+            .derived
             .free_nodes
             .iter()
             .map(|&n| s.model.mass[n as usize])
@@ -104,13 +111,15 @@ fn weights_stay_true_the_floor_carries_the_true_weight_at_rest() {
             track_energy: false,
             measure: false,
             local_damping: 0.7,
+            modes: crate::solver::Modes::DEFAULT,
         };
         for _ in 0..20_000 {
             s.step(&set);
         }
         let floor = s.body_forces()[2][1];
         let heavier = s.model.mass.iter().sum::<f64>()
-            / s.weight_mass
+            / s.state
+                .weight_mass
                 .as_ref()
                 .map_or(1.0, |w| w.iter().sum::<f64>());
         assert!(
@@ -151,6 +160,7 @@ fn mass_scaling_is_an_exact_time_rescaling() {
             track_energy: false,
             measure: false,
             local_damping: 0.0,
+            modes: crate::solver::Modes::DEFAULT,
         };
         let mut path = Vec::new();
         for i in 0..3000 {
