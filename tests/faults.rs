@@ -306,7 +306,8 @@ fn full_disk_stops_cleanly_and_keeps_the_checkpoint() {
 }
 
 /// Bad checkpoints are refused with exit 2 and a message that says why, never continued:
-/// another case's, another fdem version's, a truncated one and a corrupted one.
+/// another case's, another fdem version's, an older format's, a truncated one and a corrupted
+/// one.
 #[test]
 fn bad_checkpoints_are_refused() {
     let d = Dir::new();
@@ -330,13 +331,22 @@ fn bad_checkpoints_are_refused() {
         1,
     );
     assert_ne!(other_version, text);
-    let cases: [(&str, Vec<u8>, &str); 4] = [
+    // a checkpoint of the previous format (2: before the solver state was serialized whole);
+    // the header's checksum still matches its payload
+    let old_format = text.replacen("\"format_version\":3,", "\"format_version\":2,", 1);
+    assert_ne!(old_format, text);
+    let cases: [(&str, Vec<u8>, &str); 5] = [
         ("truncated", good[..n / 2].to_vec(), "truncated"),
         ("corrupted", corrupted, "corrupted"),
         (
             "version",
             other_version.into_bytes(),
             "written by fdem 0.0.1",
+        ),
+        (
+            "old_format",
+            old_format.into_bytes(),
+            "(checkpoint format 2); this is fdem",
         ),
         (
             "headerless",

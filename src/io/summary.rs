@@ -9,7 +9,6 @@ use crate::error::RunError;
 use crate::scene::Scene;
 use crate::solver::inertia::Selective;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 /// The whole summary.json.
 #[derive(Debug, Clone, Serialize)]
@@ -38,7 +37,7 @@ pub struct Summary {
     pub error: Option<String>,
     /// Breakage measures (only with `[fracture]`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub fracture: Option<Value>,
+    pub fracture: Option<FractureSummary>,
     /// The last compress stage's modulus (present, possibly null, when there is one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub constrained_modulus: Option<Option<f64>>,
@@ -52,6 +51,43 @@ pub struct Summary {
     pub k0_incremental: Option<Option<f64>>,
     /// Every stage's warnings, in stage order.
     pub warnings: Vec<String>,
+}
+
+/// The breakage measures of a run with `[fracture]` (`fracture` in summary.json; see
+/// [`crate::protocol::breakage`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FractureSummary {
+    /// Joints of the model.
+    pub joints: usize,
+    pub broken_joints: usize,
+    pub broken_by_mode: BrokenByMode,
+    /// Bodies with joints.
+    pub breakable_bodies: usize,
+    /// Fragments of the breakable bodies after the run.
+    pub fragments: usize,
+    pub gradation: Gradation,
+    /// Hardin's relative breakage $B_r$ on the sieves of `gradation`.
+    pub relative_breakage: f64,
+}
+
+/// Broken joints by failure mode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BrokenByMode {
+    #[serde(rename = "I")]
+    pub i: usize,
+    #[serde(rename = "II")]
+    pub ii: usize,
+    pub mixed: usize,
+}
+
+/// The gradation of the breakable bodies before and of their fragments after the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Gradation {
+    /// The sieves (m), ascending.
+    pub d: Vec<f64>,
+    /// Area percentage finer than or equal to each sieve.
+    pub passing_before: Vec<f64>,
+    pub passing_after: Vec<f64>,
 }
 
 /// The generated sample.

@@ -8,8 +8,8 @@
 //! `relative_breakage` is Hardin's $B_r$ on these sieves: the area between the two curves over the
 //! area above the initial one, $Σ(P_{after} − P_{before}) / Σ(100 − P_{before})$.
 
+use crate::io::summary::{BrokenByMode, FractureSummary, Gradation};
 use crate::solver::Solver;
-use serde_json::{json, Value};
 
 fn diameter(a: f64) -> f64 {
     2.0 * (a / std::f64::consts::PI).sqrt()
@@ -35,7 +35,7 @@ fn passing(d: &[f64], sieves: &[f64]) -> Vec<f64> {
 }
 
 /// The `fracture` entry of summary.json (`None` without `[fracture]`).
-pub fn summary(s: &Solver) -> Option<Value> {
+pub fn summary(s: &Solver) -> Option<FractureSummary> {
     let m = &s.model;
     let fr = m.fracture.as_ref()?;
     let (m1, m2, mx) = fr.broken_by_mode();
@@ -61,17 +61,24 @@ pub fn summary(s: &Solver) -> Option<Value> {
     let (pb, pa) = (passing(&before, &sieves), passing(&after, &sieves));
     let above: f64 = pb.iter().map(|p| 100.0 - p).sum();
     let between: f64 = pa.iter().zip(&pb).map(|(a, b)| a - b).sum();
-    Some(json!({
-        "joints": fr.len(),
-        "broken_joints": fr.broken_count(),
-        "broken_by_mode": { "I": m1, "II": m2, "mixed": mx },
-        "breakable_bodies": fr.breakable.len(),
-        "fragments": after.len() / 2,
-        "gradation": {
-            "d": sieves,
-            "passing_before": pb,
-            "passing_after": pa,
+    Some(FractureSummary {
+        joints: fr.len(),
+        broken_joints: fr.broken_count(),
+        broken_by_mode: BrokenByMode {
+            i: m1,
+            ii: m2,
+            mixed: mx,
         },
-        "relative_breakage": if above > 0.0 { between / above } else { 0.0 },
-    }))
+        breakable_bodies: fr.breakable.len(),
+        fragments: after.len() / 2,
+        gradation: Gradation {
+            d: sieves,
+            passing_before: pb,
+            passing_after: pa,
+        },
+        relative_breakage: if above > 0.0 { between / above } else { 0.0 },
+    })
 }
+
+#[cfg(test)]
+mod tests;
