@@ -12,7 +12,7 @@ use crate::sample::{grading, inflate, placement, polygon_gen};
 use rayon::prelude::*;
 
 /// What a scene body is.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) enum BodyKind {
     /// A generated particle of the given size class.
     Particle { class: u32 },

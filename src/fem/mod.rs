@@ -12,7 +12,7 @@ pub(crate) mod timestep;
 pub use element::{internal_forces, internal_forces_x2, Inverted};
 
 /// Lamé constants $\lambda$, $\mu$ (Pa) fed to the constitutive law of docs/theory.md §1.2(a).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Lame {
     /// First Lamé constant λ (Pa).
     pub lambda: f64,

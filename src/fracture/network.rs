@@ -25,7 +25,7 @@ pub const NO_JOINT: u32 = u32::MAX;
 
 /// The joints of every breakable body, their states, and the fragments they bound
 /// (`docs/theory.md §4`).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Fracture {
     pub(crate) law: JointLaw,
     /// Nodes `[i0, i1, i2, i3]` of each joint.

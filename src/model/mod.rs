@@ -17,7 +17,7 @@ use crate::scene::{BodyKind, Scene};
 use std::ops::Range;
 
 /// Per-material constants the hot loop needs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct MaterialParams {
     /// Lamé constants λ, μ (Pa) of the material's plane idealisation (`docs/theory.md §1.2`).
     pub lame: Lame,
@@ -26,7 +26,7 @@ pub struct MaterialParams {
     pub(crate) density: f64,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub(crate) struct BodyInfo {
     pub name: String,
     /// `particle` id of the output (walls negative).
@@ -39,8 +39,9 @@ pub(crate) struct BodyInfo {
     pub mass: f64,
 }
 
-/// The mesh of every body and its state, as flat arrays indexed by node and by triangle.
-#[derive(Debug, Clone)]
+/// The mesh of every body and its state, as flat arrays indexed by node and by triangle;
+/// serialized whole into checkpoints (with the solver's [`crate::solver::State`]).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Model {
     // ---- nodes
     /// Current node positions (m).
