@@ -122,6 +122,9 @@ fn main() {
                     eprintln!("bench_solver: {e}");
                     std::process::exit(1)
                 });
+            // a fresh detection marks the pairs the kernel can skip (a loaded checkpoint runs
+            // the kernel on all of them until its next detection); the final state is the same
+            s.detect();
             let g = case.stages[stage].gravity;
             let k = s.mass_scale;
             println!(
@@ -356,6 +359,11 @@ fn pair_census(s: &Solver, dt: f64) {
     }
     let n = s.pairs.len().max(1) as f64;
     let pct = |k: usize| 100.0 * k as f64 / n;
+    let far = s.pairs.iter().filter(|p| !p.near).count();
+    println!(
+        "candidate pairs the kernel skips (more than the buffer apart at the last detection): {:.1} % ({far})",
+        pct(far)
+    );
     println!(
         "candidate pairs: {:.1} % boxes apart, {:.1} % boxes overlapping without force, {:.1} % touching ({touching})",
         pct(apart),

@@ -148,6 +148,37 @@ pub fn detect<S: Fn(u32, u32) -> bool + Sync>(
     pairs
 }
 
+/// Whether triangles `p` and `q` lie more than `gap` apart along the outward normal of one of
+/// their six edges (a separating axis with a margin). The Euclidean distance between two convex
+/// polygons is at least their separation along any axis, so such a pair is more than `gap`
+/// apart: with `gap` the detection buffer, it cannot overlap before the next detection
+/// (docs/theory.md §3.2: every node moves less than half the buffer in between), and the contact
+/// kernel would reject it at every step until then. Degenerate or non-finite triangles give
+/// no axes (never separated), so the test only ever drops pairs that cannot touch.
+pub fn separated(p: &[Vec2; 3], q: &[Vec2; 3], gap: f64) -> bool {
+    outside_an_edge_by(p, q, gap) || outside_an_edge_by(q, p, gap)
+}
+
+/// All of `q` more than `gap` outside one edge line of `p` (either orientation of `p`).
+fn outside_an_edge_by(p: &[Vec2; 3], q: &[Vec2; 3], gap: f64) -> bool {
+    let a2 = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
+    if !a2.is_finite() || a2 == 0.0 {
+        return false;
+    }
+    let sign = a2.signum();
+    (0..3).any(|i| {
+        let (u, w) = (p[i], p[(i + 1) % 3]);
+        // outward normal of edge u → w (unnormalised): (e_y, −e_x) for a counter-clockwise p
+        let n = [sign * (w[1] - u[1]), -sign * (w[0] - u[0])];
+        let limit = gap * gap * (n[0] * n[0] + n[1] * n[1]);
+        // every vertex beyond the margin (a NaN anywhere: not separated)
+        q.iter().all(|v| {
+            let d = n[0] * (v[0] - u[0]) + n[1] * (v[1] - u[1]);
+            d > 0.0 && d * d > limit
+        })
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,5 +244,98 @@ mod tests {
         );
         assert_eq!(got, brute(&tris, &body, &kin, 0.004));
         assert!(got.len() > 100);
+    }
+
+    /// Distance from `v` to the segment `a`–`b`.
+    fn to_segment(v: Vec2, a: Vec2, b: Vec2) -> f64 {
+        let (e, w) = ([b[0] - a[0], b[1] - a[1]], [v[0] - a[0], v[1] - a[1]]);
+        let t = ((w[0] * e[0] + w[1] * e[1]) / (e[0] * e[0] + e[1] * e[1])).clamp(0.0, 1.0);
+        (w[0] - t * e[0]).hypot(w[1] - t * e[1])
+    }
+
+    /// Distance between two disjoint triangles: the nearest vertex–edge pair.
+    fn distance(p: &[Vec2; 3], q: &[Vec2; 3]) -> f64 {
+        let mut d = f64::INFINITY;
+        for (s, t) in [(p, q), (q, p)] {
+            for v in s {
+                for i in 0..3 {
+                    d = d.min(to_segment(*v, t[i], t[(i + 1) % 3]));
+                }
+            }
+        }
+        d
+    }
+
+    /// A pair reported separated is more than the gap apart, stays without contact force when
+    /// every node then moves by less than half the gap, and the answer does not depend on the
+    /// triangles' orientation; the test also drops pairs whose boxes, grown by the gap, overlap
+    /// (the candidates it saves the kernel).
+    #[test]
+    fn separated_pairs_cannot_touch_within_the_buffer() {
+        let mut rng = crate::rng::SeedTree::new(7).stream("test", 0);
+        let mut r = |s: f64| s * (rng.random::<f64>() - 0.5);
+        let law = crate::contact::ContactLaw {
+            pn: 2e10,
+            pt: 1e10,
+            mu: 1.0,
+            model: crate::contact::TangentialModel::Fdem,
+        };
+        let gap = 0.05;
+        let (mut separated_boxes_near, mut kept) = (0, 0);
+        for _ in 0..4000 {
+            let c = [r(2.0), r(2.0)];
+            let p: [Vec2; 3] = [[r(1.0), r(1.0)], [r(1.0), r(1.0)], [r(1.0), r(1.0)]];
+            let q: [Vec2; 3] = [0, 1, 2].map(|_| [c[0] + r(1.0), c[1] + r(1.0)]);
+            let sep = separated(&p, &q, gap);
+            let flipped = [p[0], p[2], p[1]];
+            assert_eq!(sep, separated(&flipped, &q, gap));
+            assert_eq!(sep, separated(&q, &p, gap));
+            if !sep {
+                kept += 1;
+                continue;
+            }
+            assert!(distance(&p, &q) > gap, "{p:?} {q:?}");
+            let bx = |t: &[Vec2; 3], k: usize| {
+                let v = t.map(|v| v[k]);
+                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+            };
+            if (0..2).all(|k| bx(&p, k).0 - gap <= bx(&q, k).1 && bx(&q, k).0 - gap <= bx(&p, k).1)
+            {
+                separated_boxes_near += 1;
+            }
+            // every node moved by less than half the gap, either way
+            let mut moved = |t: &[Vec2; 3]| {
+                t.map(|v| {
+                    let (a, l) = (r(20.0), 0.499 * gap * (r(1.0) + 0.5));
+                    [v[0] + l * a.cos(), v[1] + l * a.sin()]
+                })
+            };
+            let (pm, qm) = (moved(&p), moved(&q));
+            for (a, b) in [(pm, qm), (qm, pm)] {
+                let (mut fa, mut fb, mut slip) = ([[0.0; 2]; 3], [[0.0; 2]; 3], [1e-6; 6]);
+                let v = [[0.0; 2]; 3];
+                let out = crate::contact::pair_forces(
+                    &a, &v, &b, &v, &law, 1e-6, &mut slip, &mut fa, &mut fb,
+                );
+                assert!(!out.touching && slip == [0.0; 6]);
+                assert!(fa.iter().chain(&fb).all(|f| *f == [0.0, 0.0]));
+            }
+        }
+        assert!(
+            kept > 500 && separated_boxes_near > 200,
+            "{kept} {separated_boxes_near}"
+        );
+        // a degenerate triangle has no axes of its own; the other's still separate
+        let degenerate = [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]];
+        assert!(separated(
+            &degenerate,
+            &[[5.0, 0.0], [6.0, 0.0], [5.0, 1.0]],
+            0.1
+        ));
+        assert!(!separated(
+            &degenerate,
+            &[[5.0, 0.0], [6.0, 0.0], [7.0, 0.0]],
+            0.1
+        ));
     }
 }

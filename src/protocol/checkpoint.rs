@@ -202,7 +202,12 @@ impl SolverState {
         s.pairs = self
             .pairs
             .into_iter()
-            .map(|(a, b, slip)| Pair { a, b, slip })
+            .map(|(a, b, slip)| Pair {
+                a,
+                b,
+                slip,
+                near: true, // the kernel decides, as for any pair
+            })
             .collect();
         s.buffer = self.buffer;
         s.travel = self.travel;

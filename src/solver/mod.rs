@@ -36,6 +36,11 @@ pub struct Pair {
     pub a: u32,
     pub b: u32,
     pub slip: [f64; 6],
+    /// Whether the contact kernel runs on the pair: false when the detection found the two
+    /// triangles more than the buffer apart along an edge normal ([`crate::contact::broad::separated`]),
+    /// so that they cannot touch before the next detection; such a pair keeps the kernel's
+    /// result for separated triangles (no force, slips 0) without calling it.
+    pub near: bool,
 }
 
 /// The generated particles, for gradual inflation in a settle stage.

@@ -181,6 +181,11 @@ impl Solver {
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
                     for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
+                        if !p.near {
+                            // what the kernel gives a separated pair (its slips are already 0)
+                            *o = PairResult::default();
+                            continue;
+                        }
                         // pairs with a wall (any kinematic body) take the wall friction
                         let wall = kin[tri_body[p.a as usize] as usize]
                             || kin[tri_body[p.b as usize] as usize];
@@ -294,19 +299,25 @@ impl Solver {
             self.buffer,
             same_body.as_ref(),
         );
+        let buffer = self.buffer;
+        let near: Vec<bool> = found
+            .par_iter()
+            .map(|&(a, b)| !broad::separated(&m.tri_x(a as usize), &m.tri_x(b as usize), buffer))
+            .collect();
         let old = std::mem::take(&mut self.pairs);
         let mut pairs = Vec::with_capacity(found.len());
         let mut j = 0;
-        for (a, b) in found {
+        for ((a, b), near) in found.into_iter().zip(near) {
             while j < old.len() && (old[j].a, old[j].b) < (a, b) {
                 j += 1;
             }
-            let slip = if j < old.len() && (old[j].a, old[j].b) == (a, b) {
+            // a separated pair has slips 0, as the kernel would leave them
+            let slip = if near && j < old.len() && (old[j].a, old[j].b) == (a, b) {
                 old[j].slip
             } else {
                 [0.0; 6]
             };
-            pairs.push(Pair { a, b, slip });
+            pairs.push(Pair { a, b, slip, near });
         }
         self.pairs = pairs;
         self.travel = 0.0;
@@ -637,3 +648,6 @@ fn integrate_chunk(
     }
     acc
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,81 @@
+//! The kernel skips the pairs the detection found separated: the run is bit for bit the one
+//! that calls the kernel on every candidate pair.
+
+use crate::case;
+use crate::model::Model;
+use crate::solver::{timestep, Solver, StepSettings};
+
+/// Three polygons falling onto a fixed floor and onto each other, with friction: candidate
+/// pairs of every kind (boxes apart, separated by more than the buffer, touching).
+const SCENE: &str = "[materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson = 0.2\ndamping = 4078.0\n\
+    [contact]\nfriction_angle = 30.0\n\
+    [[body]]\nname = \"a\"\npolygon = [[0.0, 0.0005], [0.012, 0.0005], [0.015, 0.006], [0.006, 0.011], [-0.002, 0.007]]\nelement_size = 0.003\n\
+    [[body]]\nname = \"b\"\npolygon = [[0.014, 0.0004], [0.024, 0.0004], [0.026, 0.009], [0.016, 0.008]]\nelement_size = 0.003\n\
+    [[body]]\nname = \"c\"\npolygon = [[0.004, 0.0135], [0.02, 0.0115], [0.017, 0.02], [0.009, 0.022]]\nelement_size = 0.003\n\
+    [[body]]\nname = \"floor\"\npolygon = [[-0.01, -0.005], [0.04, -0.005], [0.04, 0.0], [-0.01, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.004\n";
+
+/// Runs the scene; with `all_near`, every detection is made before the step and all its pairs
+/// are handed to the kernel. Returns the solver and the skipped and touching pair-steps.
+fn run(all_near: bool) -> (Solver, usize, usize) {
+    let case = case::from_text("t.toml", SCENE).unwrap();
+    let scene = crate::scene::build(&case).unwrap();
+    let mut s = Solver::new(
+        Model::from_scene(&case, &scene),
+        crate::solver::build::contact_law(&case),
+    );
+    for (i, b) in s.model.bodies.clone().iter().enumerate() {
+        let v = [[0.4, -1.5], [-0.4, -2.0], [0.2, -2.5], [0.0, 0.0]][i];
+        for n in b.nodes.clone() {
+            if !s.kinematic[i] {
+                s.model.v[n as usize] = v;
+            }
+        }
+    }
+    let set = StepSettings {
+        dt: 0.5 * timestep::critical(&s).min(),
+        gravity: [0.0, -9.81e3],
+        track_energy: true,
+        measure: true,
+        local_damping: 0.0,
+    };
+    let (mut skipped, mut touching) = (0, 0);
+    for _ in 0..3000 {
+        if all_near && s.travel >= s.buffer {
+            s.detect();
+            for p in &mut s.pairs {
+                p.near = true;
+            }
+        }
+        s.step(&set);
+        assert!(s.inverted.is_none());
+        skipped += s.pairs.iter().filter(|p| !p.near).count();
+        touching += s.pair_out.iter().filter(|r| r.out.touching).count();
+    }
+    (s, skipped, touching)
+}
+
+#[test]
+fn skipping_separated_pairs_changes_no_bit() {
+    let (a, skipped, touching) = run(false);
+    let (b, none, touching_b) = run(true);
+    assert_eq!(none, 0);
+    // both paths ran many times: pairs in contact, and pairs the kernel skipped
+    assert!(
+        touching > 200 && skipped > 200,
+        "{touching} touching and {skipped} skipped pair-steps"
+    );
+    assert_eq!(touching, touching_b);
+    assert_eq!(a.detections, b.detections);
+    let bits = |s: &Solver| -> Vec<u64> {
+        let m = &s.model;
+        m.x.iter()
+            .chain(&m.v)
+            .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .chain([s.ledger.work.to_bits(), s.ledger.dissipated.to_bits()])
+            .chain(s.pairs.iter().flat_map(|p| p.slip.map(f64::to_bits)))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    let energy = |s: &Solver| s.last_energy.map(|(_, e)| e.contact.to_bits());
+    assert_eq!(energy(&a), energy(&b));
+}
