@@ -28,6 +28,19 @@ pub struct Pair {
     pub b: u32,
     /// Tangential slip per ordering and contactor edge.
     pub slip: [f64; 6],
+    /// Whether the contact kernel runs on the pair: false when the detection found the two
+    /// triangles more than the buffer apart along an edge normal
+    /// (`contact::broad::separated`, `docs/theory.md §3.2`), so that they cannot touch
+    /// before the next detection; such a pair keeps the kernel's result for separated triangles
+    /// (no force, slips 0) without calling it. Not checkpointed: a restored pair is near, so the
+    /// kernel decides for it until the next detection (the same result either way).
+    #[serde(skip, default = "near_by_default")]
+    pub near: bool,
+}
+
+/// A pair read back from a checkpoint goes through the kernel.
+fn near_by_default() -> bool {
+    true
 }
 
 /// The generated particles, for gradual inflation in a settle stage.
@@ -182,6 +195,7 @@ mod tests {
                 a: 1,
                 b: 7,
                 slip: [0.1, -2.5e-9, 0.0, 1.0 / 3.0, 0.0, 0.0],
+                near: true,
             }],
             buffer: 1e-4,
             travel,
