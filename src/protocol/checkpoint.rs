@@ -285,7 +285,73 @@ pub fn restore(cp: Checkpoint, s: &mut Solver, records: &mut Records) -> Restore
 
 #[cfg(test)]
 mod tests {
-    use super::{decode, encode};
+    use super::{decode, encode, Evolving};
+    use crate::solver::{build, Modes, Solver, StepSettings};
+
+    /// A jointed block thrown onto a floor (sliding), under gravity.
+    const CASE: &str = "[materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson = 0.2\n\
+        [[body]]\nname = \"block\"\npolygon = [[0.0, 0.00002], [0.05, 0.00002], [0.05, 0.03], [0.0, 0.03]]\nelement_size = 0.01\nvelocity = [1.0, -1.0]\n\
+        [[body]]\nname = \"floor\"\npolygon = [[-0.02, -0.02], [0.07, -0.02], [0.07, 0.0], [-0.02, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.04\n\
+        [fracture]\ntensile_strength = 1e3\n";
+
+    fn steps(s: &mut Solver, n: usize) {
+        let set = StepSettings {
+            dt: 0.2 * crate::solver::timestep::critical(s).min(),
+            gravity: [0.0, -9.81e3],
+            track_energy: true,
+            measure: false,
+            local_damping: 0.0,
+            modes: Modes::DEFAULT,
+        };
+        for _ in 0..n {
+            s.step(&set);
+        }
+    }
+
+    fn bits(s: &Solver) -> Vec<u64> {
+        let m = &s.model;
+        let broken = m.fracture.as_ref().map(|f| f.broken_count()).unwrap_or(0);
+        m.x.iter()
+            .chain(&m.v)
+            .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
+            .chain([s.state.ledger.dissipated.to_bits(), broken as u64])
+            .collect()
+    }
+
+    /// The evolving state through JSON into a fresh solver of the same case, and a benchmark
+    /// copy, step on exactly as the original does (the derived lists rebuilt; a sliding contact
+    /// and a pending detection included).
+    #[test]
+    fn a_restored_state_and_a_copy_step_on_identically() {
+        let case = crate::case::from_text("t.toml", CASE).unwrap();
+        let scene = crate::scene::build(&case).unwrap();
+        let mut s = build::for_scene(&case, &scene);
+        steps(&mut s, 300);
+        s.state.travel = f64::INFINITY; // a detection pending
+        let text = serde_json::to_string(&Evolving::of(&s)).unwrap();
+        let mut restored = build::for_scene(&case, &scene);
+        serde_json::from_str::<Evolving>(&text)
+            .unwrap()
+            .restore(&mut restored);
+        assert_eq!(restored.state, s.state);
+        assert_eq!(restored.derived.active_tris, s.derived.active_tris);
+        let mut copy = s.clone_state();
+        steps(&mut s, 100);
+        steps(&mut restored, 100);
+        steps(&mut copy, 100);
+        let touching = s.pair_out.iter().filter(|r| r.out.touching).count();
+        let broken = s.model.fracture.as_ref().unwrap().broken_count();
+        let slipping = s.state.pairs.iter().filter(|p| p.slip != [0.0; 6]).count();
+        let info = format!(
+            "touching {touching}, slipping {slipping}, broken {broken}, pairs {}, t {}",
+            s.state.pairs.len(),
+            s.state.time
+        );
+        assert!(touching > 0 && slipping > 0, "{info}");
+        assert_eq!(bits(&restored), bits(&s));
+        assert_eq!(bits(&copy), bits(&s));
+        assert_eq!(restored.model.surface, s.model.surface);
+    }
 
     /// A payload round-trips; a changed byte, a cut, another version or no header are refused.
     #[test]

@@ -3,11 +3,11 @@
 //! [`super::dynamic`]).
 //!
 //! The driver owns what is common: the motions, the inertia (restored on every exit path) and
-//! the time step of the stage, the solver modes (a value handed to every step), kinetic damping, velocity resets, the stability
-//! checks, the records and frames, checkpoints and interruption, and the stage's summary. A kind
-//! only says how it begins, what it does before and after each step, when it is done, how it
-//! ends, and what it adds to the summary. A new stage kind is a new file and one arm in
-//! [`KindState::begin`].
+//! the time step of the stage, the solver modes (a value handed to every step), kinetic
+//! damping, velocity resets, the stability checks, the records and frames, checkpoints and
+//! interruption, and the stage's summary. A kind only says how it begins, what it does before
+//! and after each step, when it is done, how it ends, and what it adds to the summary. A new
+//! stage kind is a new file and one arm in [`KindState::begin`].
 
 use super::checks::{self, Domain};
 use super::{biaxial, compress, dynamic, relax, servo, settle};
