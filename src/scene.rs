@@ -3,7 +3,8 @@
 //! Everything here is a pure function of the case and its seed; meshing runs in parallel but
 //! collects in particle order, so the thread count never shows in the result.
 
-use crate::case::{BodySpec, Case, Motion, SampleSpec, WALLS};
+use crate::case::defaults::MAX_SHEAR_DISPLACEMENT_FRACTION;
+use crate::case::{BodySpec, Case, Container, Motion, SampleSpec, WALLS};
 use crate::error::CaseError;
 use crate::geom::{self, Vec2};
 use crate::mesh::{mesh_polygon, TriMesh};
@@ -138,15 +139,78 @@ pub fn mesh_particles(
         .collect()
 }
 
-fn wall_polygons(s: &SampleSpec) -> [Vec<Vec2>; 4] {
+/// The generated container's walls: (name, cell id, polygons); a wall of several polygons is one
+/// body of several pieces.
+fn wall_polygons(s: &SampleSpec) -> Vec<(&'static str, i32, Vec<Vec<Vec2>>)> {
     let (w, h, t) = (s.width, s.height, s.wall_thickness);
     let rect = |x0: f64, y0: f64, x1: f64, y1: f64| vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
-    [
-        rect(-t, -t, w + t, 0.0),  // bottom
-        rect(-t, 0.0, 0.0, h),     // left
-        rect(w, 0.0, w + t, h),    // right
-        rect(-t, h, w + t, h + t), // top
-    ]
+    match s.container {
+        Container::Box => vec![
+            ("bottom", -1, vec![rect(-t, -t, w + t, 0.0)]),
+            ("left", -2, vec![rect(-t, 0.0, 0.0, h)]),
+            ("right", -3, vec![rect(w, 0.0, w + t, h)]),
+            ("top", -4, vec![rect(-t, h, w + t, h + t)]),
+        ],
+        Container::ShearBox => {
+            // docs/theory.md §10: the gap centred on mid-height; the upper side pieces reach
+            // past the box by the largest shear displacement, so the moving lower half never
+            // opens a hole beneath them
+            let (lo, hi) = (0.5 * (h - s.shear_gap), 0.5 * (h + s.shear_gap));
+            let tu = t + MAX_SHEAR_DISPLACEMENT_FRACTION * w;
+            let lower = vec![
+                [-t, -t],
+                [w + t, -t],
+                [w + t, lo],
+                [w, lo],
+                [w, 0.0],
+                [0.0, 0.0],
+                [0.0, lo],
+                [-t, lo],
+            ];
+            vec![
+                ("lower", -1, vec![lower]),
+                (
+                    "upper",
+                    -2,
+                    vec![
+                        rect(-tu, hi, 0.0, h + 2.0 * t),
+                        rect(w, hi, w + tu, h + 2.0 * t),
+                    ],
+                ),
+                ("top", -4, vec![rect(0.0, h, w, h + t)]),
+            ]
+        }
+    }
+}
+
+/// The area-weighted centroid of a wall's pieces.
+fn pieces_centroid(pieces: &[Vec<Vec2>]) -> Vec2 {
+    let (mut c, mut a) = ([0.0, 0.0], 0.0);
+    for p in pieces {
+        let (pc, pa) = (geom::centroid(p), geom::signed_area(p).abs());
+        c = [c[0] + pa * pc[0], c[1] + pa * pc[1]];
+        a += pa;
+    }
+    [c[0] / a, c[1] / a]
+}
+
+/// Meshes the pieces of one wall into one mesh (the pieces' nodes in order).
+fn mesh_pieces(
+    pieces: &[Vec<Vec2>],
+    edge: f64,
+    min_angle: f64,
+) -> Result<TriMesh, crate::mesh::MeshError> {
+    let mut out = TriMesh {
+        nodes: Vec::new(),
+        tris: Vec::new(),
+    };
+    for p in pieces {
+        let m = mesh_polygon(p, edge, min_angle)?;
+        let base = out.nodes.len() as u32;
+        out.nodes.extend(m.nodes);
+        out.tris.extend(m.tris.iter().map(|t| t.map(|n| n + base)));
+    }
+    Ok(out)
 }
 
 fn wall_id(name: &str) -> Option<i32> {
@@ -285,18 +349,18 @@ fn build_unchecked(case: &Case) -> Result<Scene, CaseError> {
                 .map(|p| 2.0 * p.a)
                 .fold(f64::INFINITY, f64::min);
             let wall_edge = s.wall_thickness.min(2.0 * case.mesh.element_size * d_min);
-            for (name, poly) in WALLS.iter().zip(wall_polygons(s)) {
-                let mesh = mesh_polygon(&poly, wall_edge, case.mesh.min_angle).map_err(|e| {
+            for (name, id, pieces) in wall_polygons(s) {
+                let mesh = mesh_pieces(&pieces, wall_edge, case.mesh.min_angle).map_err(|e| {
                     mesh_error(case, "sample.wall_thickness", &format!("wall {name}"), e)
                 })?;
                 scene.bodies.push(SceneBody {
                     name: name.to_string(),
-                    id: wall_id(name).unwrap(),
+                    id,
                     kind: BodyKind::Wall,
                     material: s.material,
                     motion: Motion::Fixed,
                     velocity: [0.0, 0.0],
-                    centre: geom::centroid(&poly),
+                    centre: pieces_centroid(&pieces),
                     mesh,
                     shrunk: None,
                 });

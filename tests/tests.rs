@@ -13,4 +13,5 @@ mod fuzz;
 mod generate;
 mod relax;
 mod servo;
+mod shear;
 mod solver;

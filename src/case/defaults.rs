@@ -26,7 +26,9 @@ impl<T: Copy> PerKind<T> {
         match kind {
             StageKind::Settle { .. } => self.settle,
             StageKind::Relax { .. } => self.relax,
-            StageKind::Compress { .. } | StageKind::Biaxial { .. } => self.compress,
+            StageKind::Compress { .. } | StageKind::Biaxial { .. } | StageKind::Shear { .. } => {
+                self.compress
+            }
             StageKind::Dynamic { .. } => self.dynamic,
         }
     }
@@ -36,7 +38,7 @@ impl<T: Copy> PerKind<T> {
     /// `settle A, relax B, compress C, dynamic D`, each value written by `f`.
     fn render(&self, f: impl Fn(T) -> String) -> String {
         format!(
-            "settle {}, relax {}, compress and biaxial {}, dynamic {}",
+            "settle {}, relax {}, compress, biaxial and shear {}, dynamic {}",
             f(self.settle),
             f(self.relax),
             f(self.compress),
@@ -88,6 +90,11 @@ pub const D_MIN_CUT: f64 = 0.0;
 pub const WALL_THICKNESS: f64 = 0.02;
 /// `sample.walls`.
 pub const WALLS: bool = true;
+/// `sample.container`.
+pub const CONTAINER: &str = "box";
+/// `sample.shear_gap` of a shear box: this share of the smallest particle diameter (below 1, so
+/// that no particle fits through the gap).
+pub const SHEAR_GAP_FRACTION: f64 = 0.25;
 
 // [mesh]
 /// `mesh.element_size`, fraction of a particle's diameter.
@@ -178,6 +185,18 @@ pub const PLATEN_VELOCITY: f64 = 0.2;
 pub const UNTIL_STRAIN: f64 = 0.025;
 /// `stage.confining_stress` of a biaxial stage, Pa.
 pub const CONFINING_STRESS: f64 = 1e6;
+/// `stage.normal_stress` of a shear stage, Pa.
+pub const NORMAL_STRESS: f64 = 1e6;
+/// `stage.shear_velocity` of a shear stage: the lower half's speed, m/s.
+pub const SHEAR_VELOCITY: f64 = 0.05;
+/// `stage.until_displacement` of a shear stage: this share of the box's inner width.
+pub const UNTIL_DISPLACEMENT_FRACTION: f64 = 0.1;
+/// A shear stage's `until_displacement` is at most this share of the box's inner width (the
+/// shear box's upper side pieces reach this far beyond the box, so that it stays closed).
+pub const MAX_SHEAR_DISPLACEMENT_FRACTION: f64 = 0.2;
+/// A shear stage's residual τ/σ_n: the mean over the rows of the last share of the shear
+/// displacement (`docs/theory.md` §10).
+pub const SHEAR_RESIDUAL_SHARE: f64 = 0.2;
 /// `motion.servo_max_velocity`: the speed cap of a servo wall, m/s.
 pub const SERVO_MAX_VELOCITY: f64 = 0.2;
 /// A biaxial stage's consolidation ends once every wall's stress is within this share of the

@@ -128,6 +128,32 @@ pub struct SampleSpec {
     pub wall_thickness: f64,
     /// Generate the container walls.
     pub walls: bool,
+    /// Which container the walls form: the box of four walls or the split shear box.
+    pub container: Container,
+    /// The shear box's gap between its halves, m (`sample.shear_gap`; centred on mid-height).
+    pub shear_gap: f64,
+}
+
+/// The container a generated sample is placed in (`sample.container`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Container {
+    /// Four walls `bottom`, `left`, `right`, `top` (the default).
+    #[default]
+    Box,
+    /// The split box of the direct shear test: `lower` (bottom and both sides up to the gap),
+    /// `upper` (both sides above the gap) and the platen `top` (`docs/theory.md` §10).
+    ShearBox,
+}
+
+impl SampleSpec {
+    /// The names of the walls the sample generates (none with `walls = false`).
+    pub fn wall_names(&self) -> &'static [&'static str] {
+        match (self.walls, self.container) {
+            (false, _) => &[],
+            (true, Container::Box) => &WALLS,
+            (true, Container::ShearBox) => &SHEAR_BOX,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -218,6 +244,14 @@ pub enum StageKind {
         platen_velocity: f64,
         until_strain: f64,
     },
+    /// The direct shear test in the shear box: servo consolidation of the platen `top` to
+    /// `normal_stress`, then the lower half at `shear_velocity` until its displacement reaches
+    /// `until_displacement` while the platen holds the normal stress (`docs/theory.md` §10).
+    Shear {
+        normal_stress: f64,
+        shear_velocity: f64,
+        until_displacement: f64,
+    },
 }
 
 impl StageKind {
@@ -228,6 +262,7 @@ impl StageKind {
             StageKind::Compress { .. } => "compress",
             StageKind::Dynamic { .. } => "dynamic",
             StageKind::Biaxial { .. } => "biaxial",
+            StageKind::Shear { .. } => "shear",
         }
     }
 }
@@ -287,6 +322,9 @@ pub const FIELDS: [&str; 6] = [
 ];
 /// Names of the container walls; the compress stage needs all four.
 pub const WALLS: [&str; 4] = ["bottom", "left", "right", "top"];
+/// Names of the shear box's bodies (`sample.container = "shear_box"`); the shear stage needs
+/// all three.
+pub const SHEAR_BOX: [&str; 3] = ["lower", "upper", "top"];
 
 /// The strain window a compress stage fits its modulus over (`modulus_window`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

@@ -67,6 +67,8 @@ pub struct RawSample {
     pub d_min_cut: Option<f64>,
     pub wall_thickness: Option<f64>,
     pub walls: Option<bool>,
+    pub container: Option<String>,
+    pub shear_gap: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -141,6 +143,9 @@ pub struct RawStage {
     pub platen_velocity: Option<f64>,
     pub until_strain: Option<f64>,
     pub confining_stress: Option<f64>,
+    pub normal_stress: Option<f64>,
+    pub shear_velocity: Option<f64>,
+    pub until_displacement: Option<f64>,
     pub modulus_window: Option<toml::Value>,
     pub modulus_from: Option<String>,
     pub record_every: Option<u64>,

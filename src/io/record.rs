@@ -20,6 +20,10 @@ pub fn num(x: f64) -> String {
 pub const BIAXIAL_HEADER: &str =
     "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error\n";
 
+/// The header of `shear.csv` (the shear stage's rows, `docs/theory.md` §10).
+pub const SHEAR_HEADER: &str =
+    "step,time,shear_displacement,shear_stress,normal_stress,normal_displacement\n";
+
 pub struct Records {
     pub dir: PathBuf,
     pub name: String,
@@ -225,6 +229,8 @@ impl Records {
             // the stage kind that wrote the rows names the file (its header tells which)
             let file = if self.stress.starts_with(BIAXIAL_HEADER) {
                 "biaxial.csv"
+            } else if self.stress.starts_with(SHEAR_HEADER) {
+                "shear.csv"
             } else {
                 "stress_strain.csv"
             };

@@ -116,6 +116,8 @@ pub struct StageSummary {
     pub compress: Option<CompressSummary>,
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub biaxial: Option<BiaxialSummary>,
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub shear: Option<ShearSummary>,
     /// The servo walls at the stage's end: target and held stress (`docs/theory.md` §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<Vec<ServoHeld>>,
@@ -157,6 +159,29 @@ pub struct BiaxialSummary {
     pub young: Option<f64>,
     pub poisson: Option<f64>,
     /// Largest |σ_side − σ3|/σ3 of the side walls over the shearing rows.
+    pub max_servo_error: Option<f64>,
+}
+
+/// A shear stage's results (`docs/theory.md` §10): stresses in Pa on the current length of the
+/// shear plane, displacements in m, angles in degrees; `None` where the shearing phase has no
+/// rows to read them from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ShearSummary {
+    /// The target σ_n the platen holds.
+    pub normal_stress: f64,
+    /// Steps of the consolidation (`None`: it did not reach the tolerance).
+    pub consolidation_steps: Option<u64>,
+    /// The largest τ/σ_n of the rows, and the shear displacement at it.
+    pub peak_stress_ratio: Option<f64>,
+    pub shear_displacement_at_peak: Option<f64>,
+    /// The mean τ/σ_n of the rows in the last `SHEAR_RESIDUAL_SHARE` of the displacement.
+    pub residual_stress_ratio: Option<f64>,
+    /// atan of the peak and the residual τ/σ_n.
+    pub phi_peak: Option<f64>,
+    pub phi_residual: Option<f64>,
+    /// The platen's rise at the last row (positive: dilation).
+    pub normal_displacement: Option<f64>,
+    /// Largest |σ_n − target|/target over the shearing rows.
     pub max_servo_error: Option<f64>,
 }
 

@@ -15,6 +15,8 @@ pub mod progress;
 pub mod relax;
 pub mod servo;
 pub mod settle;
+pub mod shear;
+mod shear_summary;
 pub mod stage;
 #[cfg(test)]
 mod stage_tests;

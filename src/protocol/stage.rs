@@ -1,6 +1,6 @@
 //! One stage: the driver loop every stage kind shares, and the [`Protocol`] each kind follows
 //! (one file per kind: [`super::settle`], [`super::relax`], [`super::compress`],
-//! [`super::dynamic`]).
+//! [`super::dynamic`], [`super::biaxial`], [`super::shear`]).
 //!
 //! The driver owns what is common: the motions, the inertia and the time step of the stage, the
 //! solver modes (restored on every exit path), kinetic damping, velocity resets, the stability
@@ -10,8 +10,8 @@
 //! [`KindState::begin`].
 
 use super::checks::{self, Domain};
-use super::{biaxial, compress, dynamic, relax, servo, settle};
-use crate::case::{Case, Motion, Stage, StageKind, TimeStep};
+use super::{biaxial, compress, dynamic, relax, servo, settle, shear};
+use crate::case::{Case, Motion, Stage, StageKind, TimeStep, SHEAR_BOX};
 use crate::error::Failure;
 use crate::io::record::Records;
 use crate::io::summary::{PhaseSeconds, StageSummary};
@@ -157,6 +157,7 @@ pub enum KindState {
     Compress(compress::Compress),
     Dynamic(dynamic::Dynamic),
     Biaxial(biaxial::Biaxial),
+    Shear(shear::Shear),
 }
 
 impl KindState {
@@ -172,6 +173,7 @@ impl KindState {
             }
             StageKind::Dynamic { .. } => KindState::Dynamic(dynamic::Dynamic),
             StageKind::Biaxial { .. } => KindState::Biaxial(biaxial::begin(s, &mut ctx.records)),
+            StageKind::Shear { .. } => KindState::Shear(shear::begin(s, &mut ctx.records)),
         }
     }
 
@@ -182,6 +184,7 @@ impl KindState {
             KindState::Compress(k) => k,
             KindState::Dynamic(k) => k,
             KindState::Biaxial(k) => k,
+            KindState::Shear(k) => k,
         }
     }
 }
@@ -210,8 +213,10 @@ pub fn safety(case: &Case, stage: &Stage) -> f64 {
 pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
     let m = &s.model;
     let mut motion: Vec<Motion> = m.bodies.iter().map(|b| b.motion).collect();
+    let shear = matches!(stage.kind, StageKind::Shear { .. });
     for (i, b) in m.bodies.iter().enumerate() {
-        if !matches!(b.kind, BodyKind::Wall) {
+        // a shear stage also sets the motion of `[[body]]` entries forming its shear box
+        if !matches!(b.kind, BodyKind::Wall) && !(shear && SHEAR_BOX.contains(&b.name.as_str())) {
             continue;
         }
         let wall = match &stage.kind {
@@ -219,6 +224,7 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
             StageKind::Compress { .. } => Some(compress::wall_motion(stage, &b.name)),
             StageKind::Dynamic { .. } => None,
             StageKind::Biaxial { .. } => Some(biaxial::wall_motion(stage)),
+            StageKind::Shear { .. } => Some(shear::wall_motion(stage, &b.name)),
         };
         if let Some(w) = wall {
             motion[i] = w;
@@ -536,6 +542,7 @@ fn base_summary(
         relax: None,
         compress: None,
         biaxial: None,
+        shear: None,
         servo: None,
     }
 }

@@ -12,8 +12,8 @@
 //! * walls: their area over the triangle of their target edge (the wall thickness, at most twice
 //!   the finest class's element); explicit bodies: their area over the triangle of theirs.
 
-use crate::case::defaults::{MAX_PARTICLES, MAX_TRIANGLES};
-use crate::case::{BodySpec, Case, SampleSpec};
+use crate::case::defaults::{MAX_PARTICLES, MAX_SHEAR_DISPLACEMENT_FRACTION, MAX_TRIANGLES};
+use crate::case::{BodySpec, Case, Container, SampleSpec};
 use crate::error::CaseError;
 use crate::geom;
 use crate::sample::grading::{prepare_classes, SizeClass};
@@ -79,7 +79,17 @@ pub fn estimate(case: &Case) -> Cost {
                 .fold(f64::INFINITY, f64::min);
             let t = s.wall_thickness;
             let edge = t.min(2.0 * es * finest);
-            let area = 2.0 * (s.width + 2.0 * t) * t + 2.0 * s.height * t;
+            let area = match s.container {
+                Container::Box => 2.0 * (s.width + 2.0 * t) * t + 2.0 * s.height * t,
+                // lower (bottom, two sides to mid-height), upper (two wide sides), platen
+                Container::ShearBox => {
+                    let tu = t + MAX_SHEAR_DISPLACEMENT_FRACTION * s.width;
+                    (s.width + 2.0 * t) * t
+                        + s.height * t
+                        + 2.0 * tu * (0.5 * s.height + 2.0 * t)
+                        + s.width * t
+                }
+            };
             cost.wall_triangles = area / tri_area(edge);
         }
     }

@@ -11,6 +11,7 @@ mod contact_step;
 mod elastic;
 mod joint;
 mod servo;
+mod shear;
 mod stability;
 mod waves;
 
@@ -101,6 +102,7 @@ pub fn suite(quick: bool) -> Vec<Row> {
     rows.extend(brazilian::brazilian(quick));
     rows.extend(servo::hold(quick));
     rows.extend(servo::biaxial());
+    rows.extend(shear::blocks());
     rows
 }
 

@@ -113,7 +113,7 @@ pub fn biaxial() -> Vec<Row> {
 }
 
 /// Runs a case into a fresh temporary folder and returns its first stage's summary entry.
-fn run_to_summary(text: &str, tag: &str) -> Option<serde_json::Value> {
+pub(super) fn run_to_summary(text: &str, tag: &str) -> Option<serde_json::Value> {
     let mut case = crate::case::from_text("verify.toml", text).expect("verification case");
     let dir = std::env::temp_dir().join(format!("fdem-verify-{tag}-{}", std::process::id()));
     case.run.output = dir.clone();

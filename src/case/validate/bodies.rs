@@ -4,7 +4,7 @@ use super::check::{material_index, motion, Check};
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::RawBody;
-use crate::case::{BodySpec, Material, Motion, SampleSpec, WALLS};
+use crate::case::{BodySpec, Material, Motion, SampleSpec};
 use crate::geom;
 
 pub(super) fn validate_bodies(
@@ -45,7 +45,7 @@ fn validate_body(
         ));
     }
     if let Some(s) = sample {
-        if s.walls && WALLS.contains(&name.as_str()) {
+        if s.wall_names().contains(&name.as_str()) {
             return Err(c.err(&k("name"), format!("\"{name}\" is a container wall of [sample]; set sample.walls = false to give your own walls")));
         }
     }

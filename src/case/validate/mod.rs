@@ -15,6 +15,7 @@ mod output;
 mod run;
 mod sample;
 mod servo;
+mod shear;
 mod solver;
 mod stage;
 
@@ -62,10 +63,10 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
     let solver = solver::validate_solver(&c, raw.solver.unwrap_or_default())?;
     let body_names: Vec<String> = sample
         .iter()
-        .filter(|s| s.walls)
-        .flat_map(|_| WALLS.iter().map(|w| w.to_string()))
+        .flat_map(|s| s.wall_names().iter().map(|w| w.to_string()))
         .chain(bodies.iter().map(|b| b.name.clone()))
         .collect();
+    let shear_box = shear::ShearBox::of(sample.as_ref(), &bodies);
     let mut stages: Vec<Stage> = Vec::new();
     for (i, s) in raw.stage.unwrap_or_default().into_iter().enumerate() {
         stages.push(stage::validate_stage(
@@ -74,6 +75,7 @@ pub fn validate(src: Source, raw: RawCase) -> R<Case> {
             s,
             &stages,
             &body_names,
+            &shear_box,
             &solver,
         )?);
     }

@@ -5,7 +5,7 @@ use super::check::{material_index, Check};
 use super::R;
 use crate::case::defaults as D;
 use crate::case::raw::{RawClass, RawCurve, RawSample};
-use crate::case::{GradingClass, Material, MeshSpec, SampleSpec};
+use crate::case::{Container, GradingClass, Material, MeshSpec, SampleSpec};
 
 pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -> R<SampleSpec> {
     let mat_name = s.material.clone().unwrap_or_else(|| D::MATERIAL.into());
@@ -59,6 +59,8 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
             format!("the largest particle ({dmax} m) does not fit the box"),
         ));
     }
+    let container = container(c, s.container.as_deref())?;
+    let shear_gap = shear_gap(c, s.shear_gap, container, &grading, d_min_cut)?;
     Ok(SampleSpec {
         material,
         width,
@@ -97,7 +99,53 @@ pub(super) fn validate_sample(c: &Check, s: RawSample, materials: &[Material]) -
         d_min_cut,
         wall_thickness: wall_thickness(c, s.wall_thickness.unwrap_or(D::WALL_THICKNESS))?,
         walls: s.walls.unwrap_or(D::WALLS),
+        container,
+        shear_gap,
     })
+}
+
+/// `sample.container`: `"box"` or `"shear_box"`.
+fn container(c: &Check, raw: Option<&str>) -> R<Container> {
+    match raw.unwrap_or(D::CONTAINER) {
+        "box" => Ok(Container::Box),
+        "shear_box" => Ok(Container::ShearBox),
+        other => Err(c.err(
+            "sample.container",
+            format!("unknown container \"{other}\"; allowed: \"box\", \"shear_box\""),
+        )),
+    }
+}
+
+/// `sample.shear_gap` of a shear box: in [0, d_min), so that no particle passes the gap;
+/// default [`D::SHEAR_GAP_FRACTION`] × d_min (the smallest diameter after `d_min_cut`).
+fn shear_gap(
+    c: &Check,
+    raw: Option<f64>,
+    container: Container,
+    grading: &[GradingClass],
+    d_min_cut: f64,
+) -> R<f64> {
+    let d_min = grading
+        .iter()
+        .map(|g| g.d[0].max(d_min_cut))
+        .fold(f64::INFINITY, f64::min);
+    match (raw, container) {
+        (None, _) => Ok(D::SHEAR_GAP_FRACTION * d_min),
+        (Some(_), Container::Box) => Err(c.err(
+            "sample.shear_gap",
+            "the gap between the halves of a shear box: only with sample.container = \"shear_box\"",
+        )),
+        (Some(g), Container::ShearBox) => {
+            c.finite("sample.shear_gap", g)?;
+            if g < 0.0 || g >= d_min {
+                return Err(c.err(
+                    "sample.shear_gap",
+                    format!("{g} m: must be in [0, {d_min}) m, below the smallest particle diameter, so that no particle passes the gap"),
+                ));
+            }
+            Ok(g)
+        }
+    }
 }
 
 fn max_trials(c: &Check, v: u64) -> R<u64> {

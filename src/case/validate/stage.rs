@@ -25,6 +25,7 @@ pub(super) fn validate_stage(
     s: RawStage,
     prev: &[Stage],
     bodies: &[String],
+    shear_box: &super::shear::ShearBox,
     solver: &SolverSpec,
 ) -> R<Stage> {
     let keys = Keys {
@@ -37,7 +38,7 @@ pub(super) fn validate_stage(
     let kind_word = s.kind.clone().ok_or_else(|| {
         c.err(
             &keys.base,
-            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\"",
+            "missing key kind; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\", \"shear\"",
         )
     })?;
     let name = s.name.clone().unwrap_or_else(|| kind_word.clone());
@@ -47,7 +48,7 @@ pub(super) fn validate_stage(
             format!("two stages are named \"{name}\"; names must be unique"),
         ));
     }
-    let kind = stage_kind(c, &keys, &kind_word, &s, bodies)?;
+    let kind = stage_kind(c, &keys, &kind_word, &s, bodies, shear_box)?;
     let gravity = match &s.gravity {
         Some(g) => c.pair(&k("gravity"), g)?,
         None => D::GRAVITY,
@@ -104,6 +105,7 @@ fn stage_kind(
     kind_word: &str,
     s: &RawStage,
     bodies: &[String],
+    shear_box: &super::shear::ShearBox,
 ) -> R<StageKind> {
     let k = |f: &str| keys.k(f);
     // keys that only some kinds take
@@ -138,8 +140,24 @@ fn stage_kind(
             "biaxial stages",
         )?;
     }
+    if kind_word != "shear" {
+        let shear_key = [
+            ("normal_stress", s.normal_stress.is_some()),
+            ("shear_velocity", s.shear_velocity.is_some()),
+            ("until_displacement", s.until_displacement.is_some()),
+        ]
+        .into_iter()
+        .find(|k| k.1);
+        if let Some((key, _)) = shear_key {
+            only(true, key, "shear stages")?;
+        }
+    }
+    if matches!(kind_word, "compress" | "biaxial") {
+        shear_box.refuse_in(c, &k("kind"), kind_word)?;
+    }
     match kind_word {
         "biaxial" => super::servo::biaxial(c, &k, s, bodies),
+        "shear" => super::shear::shear(c, &k, s, bodies, shear_box),
         "settle" => {
             only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
             only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
@@ -209,7 +227,7 @@ fn stage_kind(
             }
             Ok(StageKind::Dynamic { duration })
         }
-        other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\""))),
+        other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\", \"shear\""))),
     }
 }
 

@@ -1,0 +1,242 @@
+//! The direct shear stage: two stacked elastic blocks in a shear box, run by the real
+//! executable — the sliding interface gives τ/σ_n = tan φ under the held normal stress, the
+//! outputs are independent of the thread count and survive an interruption in either phase
+//! byte for byte; a shear box in the wrong stage and bad shear settings are refused with exit
+//! 2, naming key and line.
+
+use crate::util::*;
+
+/// tan φ of the blocks' contact (φ = 30°).
+fn mu() -> f64 {
+    30f64.to_radians().tan()
+}
+
+/// The two 0.1 × 0.05 m blocks of the verification problem in a shear box of `[[body]]`
+/// entries (frictionless walls), sheared by 50 µm under 1 MPa.
+fn block_case(extra_output: &str) -> String {
+    let body = |name: &str, poly: &str, motion: &str, size: f64| {
+        format!("[[body]]\nname = \"{name}\"\npolygon = {poly}\nmotion = {motion}\nelement_size = {size}\n")
+    };
+    format!(
+        "[run]\nname = \"blocks\"\noutput = \"out\"\n\
+         [materials.rock]\ndamping = 80000.0\n[contact]\nfriction_angle = 30.0\nwall_friction_angle = 0.0\n\
+         normal_penalty = 200e9\n[solver]\nsafety = 0.2\n{}{}{}{}{}\
+         [[stage]]\nname = \"shear\"\nkind = \"shear\"\nnormal_stress = 1e6\nshear_velocity = 0.01\n\
+         until_displacement = 5e-5\ngravity = [0.0, 0.0]\nrecord_every = 50\nmax_steps = 200000\n\
+         [output]\nenergy_every = 100\n{extra_output}",
+        body("below", "[[0.0, 0.0], [0.1, 0.0], [0.1, 0.05], [0.0, 0.05]]", "\"free\"", 0.025),
+        body("above", "[[0.0, 0.05], [0.1, 0.05], [0.1, 0.1], [0.0, 0.1]]", "\"free\"", 0.025),
+        body("lower", "[[-0.02, -0.02], [0.12, -0.02], [0.12, 0.048], [0.1, 0.048], [0.1, 0.0], [0.0, 0.0], [0.0, 0.048], [-0.02, 0.048]]", "\"fixed\"", 0.02),
+        body("upper", "[[-0.03, 0.052], [0.0, 0.052], [0.0, 0.14], [0.1, 0.14], [0.1, 0.052], [0.13, 0.052], [0.13, 0.16], [-0.03, 0.16]]", "\"fixed\"", 0.02),
+        body("top", "[[0.0, 0.1], [0.1, 0.1], [0.1, 0.12], [0.0, 0.12]]", "\"fixed\"", 0.02),
+    )
+}
+
+fn read(d: &Dir, out: &str, f: &str) -> Vec<u8> {
+    std::fs::read(d.path().join(out).join(f)).unwrap_or_else(|e| panic!("{out}/{f}: {e}"))
+}
+
+fn run(d: &Dir, case: &str, out: &str, threads: &str) {
+    let o = d.fdem(&[
+        "run",
+        case,
+        "--quiet",
+        "--threads",
+        threads,
+        "--output",
+        out,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+fn rows(csv: &str) -> Vec<Vec<f64>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
+    let d = Dir::new();
+    d.write("case.toml", &block_case(""));
+    run(&d, "case.toml", "a", "1");
+    let csv = String::from_utf8(read(&d, "a", "shear.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("step,time,shear_displacement,shear_stress,normal_stress,normal_displacement")
+    );
+    let rows = rows(&csv);
+    assert!(rows.len() > 10, "{} rows", rows.len());
+    // the first row is the end of consolidation: no displacement, σ_n within the tolerance
+    assert_eq!(rows[0][2], 0.0);
+    assert!((rows[0][4] - 1e6).abs() <= 5e3, "{:?}", rows[0]);
+    // the platen holds σ_n on the shrinking plane: within the servo's 5 % overshoot bound
+    // while the blocks load elastically (they tilt and the platen lags), within its 0.5 %
+    // steady-state tolerance once the interface slides
+    for r in &rows {
+        assert!((r[4] - 1e6).abs() < 5e4, "{r:?}");
+        if r[2] >= 2e-5 {
+            assert!((r[4] - 1e6).abs() < 5e3, "{r:?}");
+        }
+    }
+    // the end: the displacement reached, the interface sliding at μ
+    let last = rows.last().unwrap();
+    assert!(last[2] >= 5e-5, "{last:?}");
+    assert!((last[3] / last[4] / mu() - 1.0).abs() < 0.01, "{last:?}");
+    let s: serde_json::Value = serde_json::from_slice(&read(&d, "a", "summary.json")).unwrap();
+    let st = &s["stages"][0];
+    assert_eq!(st["kind"], "shear");
+    assert_eq!(st["ended_by"], "until_displacement");
+    assert!(st["consolidation_steps"].as_u64().unwrap() > 0);
+    let residual = st["residual_stress_ratio"].as_f64().unwrap();
+    assert!((residual / mu() - 1.0).abs() < 0.01, "{residual}");
+    let peak = st["peak_stress_ratio"].as_f64().unwrap();
+    assert!(peak >= residual && peak < 1.05 * mu(), "{peak}");
+    let phi = st["phi_residual"].as_f64().unwrap();
+    assert!((phi - 30.0).abs() < 0.3, "{phi}");
+    assert_eq!(st["normal_stress"], 1e6);
+    assert!(st["max_servo_error"].as_f64().unwrap() < 0.05);
+    assert_eq!(st["servo"][0]["body"], "top");
+}
+
+#[test]
+fn shear_outputs_do_not_depend_on_the_threads() {
+    let d = Dir::new();
+    d.write("case.toml", &block_case(""));
+    run(&d, "case.toml", "one", "1");
+    run(&d, "case.toml", "two", "2");
+    for f in ["shear.csv", "energy.csv"] {
+        assert!(read(&d, "one", f) == read(&d, "two", f), "{f} differs");
+    }
+}
+
+#[test]
+fn shear_resumes_identically_in_both_phases() {
+    let d = Dir::new();
+    d.write("case.toml", &block_case("checkpoint_every = 2000\n"));
+    run(&d, "case.toml", "full", "1");
+    let s: serde_json::Value = serde_json::from_slice(&read(&d, "full", "summary.json")).unwrap();
+    let consolidation = s["stages"][0]["consolidation_steps"].as_u64().unwrap();
+    let steps = s["stages"][0]["steps"].as_u64().unwrap();
+    assert!(
+        consolidation > 1000 && steps > consolidation + 1000,
+        "{consolidation} {steps}"
+    );
+    // one cut while consolidating, one while shearing
+    for at in [consolidation / 2, (consolidation + steps) / 2] {
+        let cut = format!("cut{at}");
+        assert!(d.run_interrupted("case.toml", &cut, at), "ends interrupted");
+        let o = d.fdem(&["run", "case.toml", "--quiet", "--output", &cut, "--resume"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        for f in ["shear.csv", "energy.csv"] {
+            assert!(
+                read(&d, "full", f) == read(&d, &cut, f),
+                "{f} differs after a cut at {at}"
+            );
+        }
+    }
+}
+
+/// `fdem check` on `text` exits 2 with a message holding every `expect`, no panic.
+fn refused(text: &str, expect: &[&str]) {
+    let d = Dir::new();
+    d.write("case.toml", text);
+    let o = d.fdem(&["check", "case.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{expect:?}: {err}");
+    for e in expect {
+        assert!(err.contains(e), "message {err:?} lacks {e:?}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A small generated sample in `container` with one stage of `kind` (and its `keys`).
+fn sample_case(container: &str, kind: &str, keys: &str) -> String {
+    format!(
+        "[sample]\nbox = [0.05, 0.05]\nporosity = 0.2\ngrading = [{{ d = [0.006, 0.012], fraction = 1.0 }}]\n\
+         shrink = 0.5\nwall_thickness = 0.005\n{container}\
+         [[stage]]\nname = \"s\"\nkind = \"{kind}\"\n{keys}"
+    )
+}
+
+#[test]
+fn bad_shear_settings_are_refused() {
+    let case = block_case("");
+    refused(
+        &case.replace("normal_stress = 1e6", "normal_stress = -1e6"),
+        &["stage.shear.normal_stress", "case.toml:", "must be > 0"],
+    );
+    refused(
+        &case.replace("normal_stress = 1e6", "normal_stress = 0.0"),
+        &["stage.shear.normal_stress", "must be > 0"],
+    );
+    refused(
+        &case.replace("shear_velocity = 0.01", "shear_velocity = 0.0"),
+        &["stage.shear.shear_velocity", "case.toml:", "must be > 0"],
+    );
+    refused(
+        &case.replace("until_displacement = 5e-5", "until_displacement = 0.0"),
+        &["stage.shear.until_displacement", "must be > 0"],
+    );
+    refused(
+        &case.replace("until_displacement = 5e-5", "until_displacement = 0.03"),
+        &["stage.shear.until_displacement", "more than 0.2", "0.1 m"],
+    );
+    refused(
+        &case.replace("name = \"upper\"", "name = \"side\""),
+        &["stage.shear.kind", "needs a shear box", "missing: upper"],
+    );
+    refused(
+        &case.replace(
+            "until_displacement = 5e-5",
+            "until_displacement = 5e-5\nuntil_strain = 0.1",
+        ),
+        &["stage.shear.until_strain", "not a key of a shear stage"],
+    );
+    refused(
+        &case.replace("kind = \"shear\"", "kind = \"dynamic\""),
+        &["stage.shear.normal_stress", "belongs to shear stages"],
+    );
+}
+
+#[test]
+fn a_shear_box_only_serves_a_shear_stage() {
+    let shear_box = "container = \"shear_box\"\n";
+    for kind in ["compress", "biaxial"] {
+        refused(
+            &sample_case(shear_box, kind, ""),
+            &[
+                "stage.s.kind",
+                "case.toml:",
+                "needs the box of four walls",
+                "shear_box",
+            ],
+        );
+    }
+    refused(
+        &sample_case("", "shear", ""),
+        &["stage.s.kind", "needs a shear box", "missing: lower, upper"],
+    );
+    refused(
+        &sample_case("container = \"round\"\n", "settle", ""),
+        &["sample.container", "unknown container", "shear_box"],
+    );
+    refused(
+        &sample_case(
+            "container = \"shear_box\"\nshear_gap = 0.006\n",
+            "shear",
+            "",
+        ),
+        &["sample.shear_gap", "below the smallest particle"],
+    );
+    refused(
+        &sample_case("shear_gap = 0.001\n", "settle", ""),
+        &["sample.shear_gap", "only with sample.container"],
+    );
+    // the default until_displacement (a tenth of the width) and a generated box check clean
+    let d = Dir::new();
+    d.write("case.toml", &sample_case(shear_box, "shear", ""));
+    let o = d.fdem(&["check", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
