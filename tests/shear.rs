@@ -154,7 +154,7 @@ fn refused(text: &str, expect: &[&str]) {
 /// A small generated sample in `container` with one stage of `kind` (and its `keys`).
 fn sample_case(container: &str, kind: &str, keys: &str) -> String {
     format!(
-        "[sample]\nbox = [0.05, 0.05]\nporosity = 0.2\ngrading = [{{ d = [0.006, 0.012], fraction = 1.0 }}]\n\
+        "[materials.rock]\n[sample]\nbox = [0.05, 0.05]\nporosity = 0.2\ngrading = [{{ d = [0.006, 0.012], fraction = 1.0 }}]\n\
          shrink = 0.5\nwall_thickness = 0.005\n{container}\
          [[stage]]\nname = \"s\"\nkind = \"{kind}\"\n{keys}"
     )
