@@ -240,3 +240,40 @@ fn a_shear_box_only_serves_a_shear_stage() {
     let o = d.fdem(&["check", "case.toml"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn granular_direct_shear_holds_the_normal_stress_and_mobilises_friction() {
+    // configs/direct_shear.toml, sheared by 0.2 mm instead of 2 mm
+    let d = Dir::new();
+    d.write("case.toml", include_str!("../configs/direct_shear.toml"));
+    let o = d.fdem(&[
+        "run",
+        "case.toml",
+        "--quiet",
+        "--output",
+        "g",
+        "--set",
+        "stage.shear.until_displacement=2e-4",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = String::from_utf8(read(&d, "g", "shear.csv")).unwrap();
+    let rows = rows(&csv);
+    assert!(rows.len() > 5, "{} rows", rows.len());
+    assert_eq!(rows[0][2], 0.0);
+    let target = 1e6;
+    for r in &rows {
+        // the servo's lag behind the dilating sample stays inside its 5 % overshoot bound
+        assert!((r[4] - target).abs() < 0.05 * target, "{r:?}");
+    }
+    let s: serde_json::Value = serde_json::from_slice(&read(&d, "g", "summary.json")).unwrap();
+    let st = &s["stages"][2];
+    assert_eq!(st["kind"], "shear");
+    assert_eq!(st["ended_by"], "until_displacement");
+    assert!(rows.last().unwrap()[2] >= 2e-4);
+    // friction is mobilised across the plane, and no more than the contact friction (30°)
+    // plus the steepest dilatancy (45°) can give
+    let peak = st["peak_stress_ratio"].as_f64().unwrap();
+    assert!(peak > 0.0 && peak < 75f64.to_radians().tan(), "{peak}");
+    let phi = st["phi_peak"].as_f64().unwrap();
+    assert!((phi.to_radians().tan() - peak).abs() < 1e-12 * peak);
+}

@@ -216,7 +216,9 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
     let shear = matches!(stage.kind, StageKind::Shear { .. });
     for (i, b) in m.bodies.iter().enumerate() {
         // a shear stage also sets the motion of `[[body]]` entries forming its shear box
-        if !matches!(b.kind, BodyKind::Wall) && !(shear && SHEAR_BOX.contains(&b.name.as_str())) {
+        let piece =
+            matches!(b.kind, BodyKind::Wall) || shear && SHEAR_BOX.contains(&b.name.as_str());
+        if !piece {
             continue;
         }
         let wall = match &stage.kind {
