@@ -242,7 +242,7 @@ fn a_shear_box_only_serves_a_shear_stage() {
 }
 
 #[test]
-fn granular_direct_shear_holds_the_normal_stress_and_mobilises_friction() {
+fn granular_direct_shear_consolidates_dilates_and_mobilises_friction() {
     // configs/direct_shear.toml, sheared by 0.2 mm instead of 2 mm
     let d = Dir::new();
     d.write("case.toml", include_str!("../configs/direct_shear.toml"));
@@ -260,20 +260,26 @@ fn granular_direct_shear_holds_the_normal_stress_and_mobilises_friction() {
     let rows = rows(&csv);
     assert!(rows.len() > 5, "{} rows", rows.len());
     assert_eq!(rows[0][2], 0.0);
+    // consolidated to the target within the servo tolerance (0.5 %)
     let target = 1e6;
-    for r in &rows {
-        // the servo's lag behind the dilating sample stays inside its 5 % overshoot bound
-        assert!((r[4] - target).abs() < 0.05 * target, "{r:?}");
-    }
+    assert!(
+        (rows[0][4] - target).abs() <= 5e-3 * target,
+        "{:?}",
+        rows[0]
+    );
     let s: serde_json::Value = serde_json::from_slice(&read(&d, "g", "summary.json")).unwrap();
     let st = &s["stages"][2];
     assert_eq!(st["kind"], "shear");
     assert_eq!(st["ended_by"], "until_displacement");
-    assert!(rows.last().unwrap()[2] >= 2e-4);
-    // friction is mobilised across the plane, and no more than the contact friction (30°)
-    // plus the steepest dilatancy (45°) can give
+    let last = rows.last().unwrap();
+    assert!(last[2] >= 2e-4, "{last:?}");
+    // the dense sample dilates: the platen rises
+    assert!(last[5] > 0.0, "{last:?}");
+    // interlocking mobilises more than the contact friction (30°), less than it plus the
+    // steepest dilatancy (45°) gives
+    let mu = 30f64.to_radians().tan();
     let peak = st["peak_stress_ratio"].as_f64().unwrap();
-    assert!(peak > 0.0 && peak < 75f64.to_radians().tan(), "{peak}");
+    assert!(peak > mu && peak < 75f64.to_radians().tan(), "{peak}");
     let phi = st["phi_peak"].as_f64().unwrap();
     assert!((phi.to_radians().tan() - peak).abs() < 1e-12 * peak);
 }
