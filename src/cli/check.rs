@@ -94,6 +94,12 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
                 ..
             } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
             StageKind::Dynamic { duration: Some(d) } => ((d / dt).ceil() as u64).min(st.max_steps),
+            // the shearing phase (consolidation comes on top)
+            StageKind::Shear {
+                shear_velocity,
+                until_displacement,
+                ..
+            } => ((until_displacement / shear_velocity / dt).ceil() as u64).min(st.max_steps),
             _ => st.max_steps,
         };
         let secs = steps as f64 * tris as f64 / ASSUMED_TRIANGLE_STEPS_PER_SECOND;
