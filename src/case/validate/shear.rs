@@ -110,7 +110,7 @@ pub(super) fn shear(
     if until > max {
         return Err(c.err(
             &k("until_displacement"),
-            format!("{until} m is more than {} of the box's inner width {width} m ({max} m): beyond it the shear box opens", D::MAX_SHEAR_DISPLACEMENT_FRACTION),
+            format!("{until} m is more than {} of the box's inner width {width} m ({} m): beyond it the shear box opens", D::MAX_SHEAR_DISPLACEMENT_FRACTION, (max * 1e9).round() / 1e9),
         ));
     }
     Ok(StageKind::Shear {
