@@ -15,6 +15,8 @@ pub(crate) mod progress;
 pub(crate) mod relax;
 pub(crate) mod servo;
 pub(crate) mod settle;
+pub(crate) mod shear;
+mod shear_summary;
 pub(crate) mod stage;
 #[cfg(test)]
 mod stage_tests;
