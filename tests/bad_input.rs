@@ -491,6 +491,39 @@ fn wall_friction_plane_and_force_ratio_are_checked() {
     );
 }
 
+/// `seating_stress` is a positive stress, of relax stages only, and needs a top platen.
+#[test]
+fn seating_stress_is_checked() {
+    rejects(
+        &format!(
+            "{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = -1e5\n"
+        ),
+        &[],
+        &["stage.rest.seating_stress = -1e5", "> 0"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = \"low\"\n"),
+        &[],
+        &["case.toml:", "seating_stress", "expected"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.load.seating_stress", "relax stages"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"shear\"\nkind = \"biaxial\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.shear.seating_stress", "relax stages"],
+    );
+    rejects(
+        &(with("porosity = 0.2", "porosity = 0.2\nwalls = false")
+            + "\n[[body]]\nname = \"floor\"\npolygon = [[0.0, -0.1], [1.0, -0.1], [1.0, 0.0], [0.0, 0.0]]\nmotion = \"fixed\"\n\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.rest.seating_stress", "no body named \"top\""],
+    );
+}
+
 /// The tangential spring model is one of the two documented names.
 #[test]
 fn tangential_model_is_checked() {

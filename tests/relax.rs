@@ -91,3 +91,53 @@ fn kinetic_damping_brings_a_block_to_static_equilibrium() {
         "undamped, the floor force {fy} N/m should still swing about the weight {weight} N/m"
     );
 }
+
+/// The tiny granular case without its load stage, relaxed to the force criterion 0.01 with the
+/// extra settings `sets`; its relax stage's summary entry.
+fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {
+    let path = format!("{}/configs/tiny_granular.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let cut = text.find("[[stage]]\nname = \"load\"").unwrap();
+    let case = text[..cut].replace("output = \"../out/tiny-granular\"", "output = \"out\"")
+        + "[output]\nframe_every = 0\nenergy_every = 0\n";
+    d.write("tiny.toml", &case);
+    let mut args = vec!["run", "tiny.toml", "--quiet", "--output", out];
+    args.extend(["--set", "stage.relax.until_force_ratio=0.01"]);
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = d.fdem(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    summary["stages"][1].clone()
+}
+
+/// `seating_stress` (docs/validation/equilibrium.md): the relax stage holds the top platen by
+/// servo at that stress instead of lifting it clear. The tiny case relaxes to the force
+/// criterion with the platen's stress within 2 % of 0.2 MPa (servo and wall-stress summary
+/// agree) and the walls in balance with the weight; lifted clear, no servo holds it.
+#[test]
+fn seating_stress_holds_the_platen_while_the_sample_relaxes() {
+    let d = Dir::new();
+    let target = 2e5;
+    let st = tiny_relax(&d, "seated", &["stage.relax.seating_stress=2e5"]);
+    assert_eq!(st["ended_by"], "criterion", "{st}");
+    assert!(st["force_ratio"].as_f64().unwrap() < 0.01, "{st}");
+    assert!(st["wall_imbalance"].as_f64().unwrap() < 0.02, "{st}");
+    let servo = &st["servo"][0];
+    assert_eq!(servo["body"], "top", "{st}");
+    assert_eq!(servo["target_stress"].as_f64().unwrap(), target, "{st}");
+    let held = servo["held_stress"].as_f64().unwrap();
+    assert!(
+        (held - target).abs() < 0.02 * target,
+        "held {held} Pa: {st}"
+    );
+    let top = st["top_stress"].as_f64().unwrap();
+    assert!((top - held).abs() < 1e-9 * target, "top {top} Pa: {st}");
+    assert!(st["lateral_stress"].as_f64().unwrap() > 0.0, "{st}");
+    let lifted = tiny_relax(&d, "lifted", &[]);
+    assert!(lifted.get("servo").is_none(), "{lifted}");
+}

@@ -172,6 +172,8 @@ pub const INFLATION_STEPS: u64 = 10_000;
 pub const UNTIL_MAX_OVERLAP: f64 = 0.005;
 /// `stage.until_kinetic_ratio` of a relax stage.
 pub const UNTIL_KINETIC_RATIO: f64 = 1e-4;
+/// `stage.seating_stress` of a relax stage, Pa: none, the top platen is lifted clear.
+pub const SEATING_STRESS: Option<f64> = None;
 /// `stage.platen_velocity` of a compress stage, m/s.
 pub const PLATEN_VELOCITY: f64 = 0.2;
 /// `stage.until_strain` of a compress stage.

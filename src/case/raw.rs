@@ -138,6 +138,7 @@ pub struct RawStage {
     pub friction: Option<bool>,
     pub until_kinetic_ratio: Option<f64>,
     pub until_force_ratio: Option<f64>,
+    pub seating_stress: Option<f64>,
     pub platen_velocity: Option<f64>,
     pub until_strain: Option<f64>,
     pub confining_stress: Option<f64>,

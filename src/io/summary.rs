@@ -168,6 +168,19 @@ pub struct RelaxSummary {
     /// |Σ walls' forces on the sample + its weight| / max(Σ |walls' forces|, |weight|) (None
     /// with neither).
     pub wall_imbalance: Option<f64>,
+    /// The container walls' stresses at the end (None without the four walls).
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub walls: Option<WallStresses>,
+}
+
+/// The four container walls' stresses (Pa, compression positive): `top_stress` and
+/// `bottom_stress` are each wall's vertical force / inner width, `lateral_stress` the side walls'
+/// mean normal force / inner height (`docs/theory.md` §8).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct WallStresses {
+    pub top_stress: f64,
+    pub bottom_stress: f64,
+    pub lateral_stress: f64,
 }
 
 /// A settle stage's packing.

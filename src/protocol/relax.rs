@@ -3,13 +3,19 @@
 //! the released stresses stop instead of flying for tens of ms; `docs/theory.md` §5.4). The
 //! stage ends when the peak kinetic energy of a reset-to-reset cycle (without kinetic damping:
 //! the largest of a [`RELAX_WINDOW`]-step window) falls below `until_kinetic_ratio` × the
-//! stage's peak.
+//! stage's peak, and, with `until_force_ratio`, the unbalanced-force ratio below it.
+//!
+//! With `seating_stress` the platen is not lifted: it is lowered onto the sample's highest point
+//! and held there by servo (`Motion::Servo`, `docs/theory.md` §9) at that stress while the sample
+//! relaxes, so that the locked-in stresses of the upper part relax against a seated platen
+//! instead of pushing the released top up (`docs/validation/equilibrium.md`).
 
 use super::checks;
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
+use crate::case::WALLS;
 use crate::case::{Stage, StageKind};
 use crate::error::Failure;
-use crate::io::summary::{RelaxSummary, StageSummary};
+use crate::io::summary::{RelaxSummary, StageSummary, WallStresses};
 use crate::scene::BodyKind;
 use crate::solver::{Solver, StepSettings};
 use serde::{Deserialize, Serialize};
@@ -17,6 +23,8 @@ use serde::{Deserialize, Serialize};
 /// Steps between two looks at the kinetic energy without kinetic damping (the stop criterion
 /// compares the largest kinetic energy of each such window with the stage's peak).
 const RELAX_WINDOW: u64 = 100;
+/// Steps between two debug lines with the unbalanced-force ratio (`fdem -vv`).
+const FORCE_LOG_EVERY: u64 = 5000;
 /// The criterion is not looked at before this many steps.
 const MIN_STEPS: u64 = 1000;
 
@@ -45,13 +53,22 @@ pub fn sample_top(s: &Solver) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Lifts the top platen (if there is one) clear of the sample by 5 % of its thickness.
-pub fn begin(s: &mut Solver) -> Relax {
+/// Lifts the top platen (if there is one) clear of the sample by 5 % of its thickness; with a
+/// `seating_stress`, lowers it onto the sample's highest point instead (the servo then holds it).
+pub fn begin(s: &mut Solver, seating_stress: Option<f64>) -> Relax {
     if let Some(t) = s.model.body_index("top") {
         let (lo, hi) = extent(s, t, 1);
-        let gap = 0.05 * (hi - lo).max(1e-3);
-        let lift = (sample_top(s) - lo).max(0.0) + gap;
-        s.translate_body(t, [0.0, lift]);
+        let top = sample_top(s);
+        let shift = if seating_stress.is_some() {
+            if top.is_finite() {
+                top - lo
+            } else {
+                0.0
+            }
+        } else {
+            (top - lo).max(0.0) + 0.05 * (hi - lo).max(1e-3)
+        };
+        s.translate_body(t, [0.0, shift]);
     }
     Relax
 }
@@ -78,6 +95,7 @@ impl Protocol for Relax {
         let StageKind::Relax {
             until_kinetic_ratio,
             until_force_ratio,
+            ..
         } = cx.stage.kind
         else {
             unreachable!("a relax state belongs to a relax stage")
@@ -96,6 +114,10 @@ impl Protocol for Relax {
         let kinetic_done = probe.is_some_and(|e| {
             c.steps >= MIN_STEPS && c.peak_ke > 0.0 && e < until_kinetic_ratio * c.peak_ke
         });
+        if log::log_enabled!(log::Level::Debug) && c.steps.is_multiple_of(FORCE_LOG_EVERY) {
+            let r = checks::force_ratio(s, set.gravity);
+            log::debug!("relax: step {}, unbalanced-force ratio {r:?}", c.steps);
+        }
         let forces_done = || {
             until_force_ratio
                 .is_none_or(|tol| checks::force_ratio(s, set.gravity).is_some_and(|r| r < tol))
@@ -115,7 +137,9 @@ impl Protocol for Relax {
 }
 
 /// How close to equilibrium the sample is at the end of a relax stage: the unbalanced-force
-/// ratio, and the walls' forces against the weight (`docs/theory.md` §8).
+/// ratio, the walls' forces against the weight (`docs/theory.md` §8), and with the four
+/// container walls their stresses (compression positive, as in `stress_strain.csv`: top and
+/// bottom over the inner width, the side walls' mean over the inner height).
 pub fn equilibrium(s: &Solver, stage: &Stage) -> RelaxSummary {
     let k = stage.mass_scaling;
     let gravity = [stage.gravity[0] / k, stage.gravity[1] / k];
@@ -134,5 +158,21 @@ pub fn equilibrium(s: &Solver, stage: &Stage) -> RelaxSummary {
     RelaxSummary {
         force_ratio: checks::force_ratio(s, gravity),
         wall_imbalance: (scale > 0.0).then(|| net[0].hypot(net[1]) / scale),
+        walls: wall_stresses(s, &f),
     }
+}
+
+/// The four container walls' stresses from the body forces `f` (`None` without all four).
+fn wall_stresses(s: &Solver, f: &[[f64; 2]]) -> Option<WallStresses> {
+    let idx: Vec<Option<usize>> = WALLS.iter().map(|n| s.model.body_index(n)).collect();
+    let [Some(bottom), Some(left), Some(right), Some(top)] = idx[..] else {
+        return None;
+    };
+    let width = extent(s, right, 0).0 - extent(s, left, 0).1;
+    let height = extent(s, top, 1).0 - extent(s, bottom, 1).1;
+    (width > 0.0 && height > 0.0).then(|| WallStresses {
+        top_stress: f[top][1] / width,
+        bottom_stress: -f[bottom][1] / width,
+        lateral_stress: 0.5 * (f[right][0] - f[left][0]) / height,
+    })
 }

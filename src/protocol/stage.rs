@@ -166,7 +166,9 @@ impl KindState {
         let case = ctx.case;
         match &stage.kind {
             StageKind::Settle { .. } => KindState::Settle(settle::begin(s, case, stage, common)),
-            StageKind::Relax { .. } => KindState::Relax(relax::begin(s)),
+            StageKind::Relax { seating_stress, .. } => {
+                KindState::Relax(relax::begin(s, *seating_stress))
+            }
             StageKind::Compress { .. } => {
                 KindState::Compress(compress::begin(s, stage, &mut ctx.records, ctx.global_step))
             }
@@ -215,6 +217,13 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
             continue;
         }
         let wall = match &stage.kind {
+            StageKind::Relax {
+                seating_stress: Some(stress),
+                ..
+            } if b.name == "top" => Some(Motion::Servo {
+                stress: *stress,
+                max_velocity: crate::case::defaults::SERVO_MAX_VELOCITY,
+            }),
             StageKind::Settle { .. } | StageKind::Relax { .. } => Some(Motion::Fixed),
             StageKind::Compress { .. } => Some(compress::wall_motion(stage, &b.name)),
             StageKind::Dynamic { .. } => None,

@@ -138,6 +138,7 @@ fn every_raw_key_is_in_the_table() {
                 "friction",
                 "until_kinetic_ratio",
                 "until_force_ratio",
+                "seating_stress",
                 "platen_velocity",
                 "until_strain",
                 "confining_stress",

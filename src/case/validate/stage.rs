@@ -131,6 +131,9 @@ fn stage_kind(
         || s.until_strain.is_some()
         || s.modulus_window.is_some()
         || s.modulus_from.is_some();
+    if kind_word != "relax" {
+        only(s.seating_stress.is_some(), "seating_stress", "relax stages")?;
+    }
     if kind_word != "biaxial" {
         only(
             s.confining_stress.is_some(),
@@ -184,6 +187,7 @@ fn stage_kind(
                     )?),
                     None => None,
                 },
+                seating_stress: seating_stress(c, &k("seating_stress"), s.seating_stress, bodies)?,
             })
         }
         "compress" => {
@@ -211,6 +215,21 @@ fn stage_kind(
         }
         other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\""))),
     }
+}
+
+/// A relax stage's `seating_stress`: positive, and only where there is a `top` wall to hold.
+fn seating_stress(c: &Check, key: &str, v: Option<f64>, bodies: &[String]) -> R<Option<f64>> {
+    let Some(v) = v else {
+        return Ok(D::SEATING_STRESS);
+    };
+    let v = c.positive(key, v, "seating stress (Pa, compression positive)")?;
+    if !bodies.iter().any(|b| b == "top") {
+        return Err(c.err(
+            key,
+            "the seating stress is held by the top platen: the case has no body named \"top\"",
+        ));
+    }
+    Ok(Some(v))
 }
 
 /// Per-body motion overrides, in name order; every name must be a body of the case.
