@@ -172,6 +172,10 @@ pub const INFLATION_STEPS: u64 = 10_000;
 pub const UNTIL_MAX_OVERLAP: f64 = 0.005;
 /// `stage.until_kinetic_ratio` of a relax stage.
 pub const UNTIL_KINETIC_RATIO: f64 = 1e-4;
+/// `stage.until_force_ratio` of a relax stage: PFC's convention, 0.01 (with the kinetic
+/// criterion alone, 3 of 5 packings of `configs/held_out_148.toml` ended above it,
+/// `docs/validation/equilibrium.md`).
+pub const UNTIL_FORCE_RATIO: Option<f64> = Some(0.01);
 /// `stage.seating_stress` of a relax stage, Pa: none, the top platen is lifted clear.
 pub const SEATING_STRESS: Option<f64> = None;
 /// `stage.platen_velocity` of a compress stage, m/s.

@@ -137,7 +137,7 @@ pub struct RawStage {
     pub safety: Option<f64>,
     pub friction: Option<bool>,
     pub until_kinetic_ratio: Option<f64>,
-    pub until_force_ratio: Option<f64>,
+    pub until_force_ratio: Option<toml::Value>,
     pub seating_stress: Option<f64>,
     pub platen_velocity: Option<f64>,
     pub until_strain: Option<f64>,

@@ -3,7 +3,9 @@
 //! the released stresses stop instead of flying for tens of ms; `docs/theory.md` §5.4). The
 //! stage ends when the peak kinetic energy of a reset-to-reset cycle (without kinetic damping:
 //! the largest of a [`RELAX_WINDOW`]-step window) falls below `until_kinetic_ratio` × the
-//! stage's peak, and, with `until_force_ratio`, the unbalanced-force ratio below it.
+//! stage's peak, and, with `until_force_ratio` (default 0.01), the unbalanced-force ratio below
+//! it with the walls in balance with the weight to [`START_IMBALANCE_BOUND`] (`docs/theory.md`
+//! §8).
 //!
 //! With `seating_stress` the platen is not lifted: it is lowered onto the sample's highest point
 //! and held there by servo (`Motion::Servo`, `docs/theory.md` §9) at that stress while the sample
@@ -11,6 +13,7 @@
 //! instead of pushing the released top up (`docs/validation/equilibrium.md`).
 
 use super::checks;
+use super::compress::START_IMBALANCE_BOUND;
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
 use crate::case::WALLS;
 use crate::case::{Stage, StageKind};
@@ -118,9 +121,15 @@ impl Protocol for Relax {
             let r = checks::force_ratio(s, set.gravity);
             log::debug!("relax: step {}, unbalanced-force ratio {r:?}", c.steps);
         }
+        // the force criterion: R below the tolerance and the walls in balance with the weight
+        // to the bound a compress stage checks at its start
+        let stage = cx.stage;
         let forces_done = || {
-            until_force_ratio
-                .is_none_or(|tol| checks::force_ratio(s, set.gravity).is_some_and(|r| r < tol))
+            until_force_ratio.is_none_or(|tol| {
+                let eq = equilibrium(s, stage);
+                eq.force_ratio.is_some_and(|r| r < tol)
+                    && eq.wall_imbalance.is_none_or(|w| w <= START_IMBALANCE_BOUND)
+            })
         };
         (kinetic_done && forces_done()).then_some("criterion")
     }

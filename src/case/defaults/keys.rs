@@ -64,7 +64,7 @@ pub const KEYS: &[Key] = &[
     ext("stage.inflation_steps", "steps", Num(INFLATION_STEPS as f64), "settle: fastest growth from shrunken to inflated size; 0 = at once"),
     key("stage.until_max_overlap", "–", Num(UNTIL_MAX_OVERLAP), "settle: stop when the deepest overlap / diameter is below, in (0, 1)"),
     key("stage.until_kinetic_ratio", "–", Num(UNTIL_KINETIC_RATIO), "relax: stop when the kinetic energy / its peak is below, in (0, 1)"),
-    ext("stage.until_force_ratio", "–", Text("none"), "relax: also require the unbalanced-force ratio (mean nodal unbalanced force / mean contact force) below this, in (0, 1); none = the kinetic criterion alone"),
+    ext("stage.until_force_ratio", "–", Rule(|| UNTIL_FORCE_RATIO.map_or("\"none\"".into(), num)), "relax: also require the unbalanced-force ratio (mean nodal unbalanced force / mean contact force) below this and the walls in balance with the weight to 0.02 of their forces, in (0, 1); `\"none\"` = the kinetic criterion alone"),
     ext("stage.seating_stress", "Pa", Text("none"), "relax: hold the top platen by servo at this stress (> 0; the servo's default speed cap) instead of lifting it clear, so that the sample relaxes seated; none = lifted clear"),
     key("stage.platen_velocity", "m/s", Num(PLATEN_VELOCITY), "compress, biaxial: top platen speed, downward"),
     key("stage.until_strain", "–", Num(UNTIL_STRAIN), "compress: platen displacement / sample height at the stage start; biaxial: axial strain after consolidation; in (0, 1)"),

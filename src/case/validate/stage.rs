@@ -175,18 +175,7 @@ fn stage_kind(
                     false,
                     "until_kinetic_ratio",
                 )?,
-                until_force_ratio: match s.until_force_ratio {
-                    Some(r) => Some(c.range(
-                        &k("until_force_ratio"),
-                        r,
-                        0.0,
-                        1.0,
-                        false,
-                        false,
-                        "until_force_ratio",
-                    )?),
-                    None => None,
-                },
+                until_force_ratio: until_force_ratio(c, &k("until_force_ratio"), s)?,
                 seating_stress: seating_stress(c, &k("seating_stress"), s.seating_stress, bodies)?,
             })
         }
@@ -215,6 +204,22 @@ fn stage_kind(
         }
         other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\""))),
     }
+}
+
+/// A relax stage's `until_force_ratio`: a number in (0, 1), or `"none"` for the kinetic
+/// criterion alone.
+fn until_force_ratio(c: &Check, key: &str, s: &RawStage) -> R<Option<f64>> {
+    let allowed = "allowed: a number in (0, 1), or \"none\" (the kinetic criterion alone)";
+    let r = match &s.until_force_ratio {
+        None => return Ok(D::UNTIL_FORCE_RATIO),
+        Some(toml::Value::String(w)) if w == "none" => return Ok(None),
+        Some(toml::Value::Float(x)) => *x,
+        Some(toml::Value::Integer(i)) => *i as f64,
+        Some(_) => return Err(c.err(key, allowed)),
+    };
+    c.range(key, r, 0.0, 1.0, false, false, "until_force_ratio")
+        .map(Some)
+        .map_err(|_| c.err(key, format!("{r} is out of range; {allowed}")))
 }
 
 /// A relax stage's `seating_stress`: positive, and only where there is a `top` wall to hold.
