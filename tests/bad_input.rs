@@ -491,6 +491,29 @@ fn wall_friction_plane_and_force_ratio_are_checked() {
     );
 }
 
+/// `until_force_ratio` is a number in (0, 1) or `"none"`; `"none"` is accepted (`fdem check`
+/// exits 0 and prints the relax stage).
+#[test]
+fn until_force_ratio_takes_a_number_or_none() {
+    let relax = |v: &str| {
+        format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nuntil_force_ratio = {v}\n")
+    };
+    rejects(
+        &relax("\"sometimes\""),
+        &[],
+        &["stage.rest.until_force_ratio", "\"none\""],
+    );
+    rejects(
+        &relax("1.5"),
+        &[],
+        &["stage.rest.until_force_ratio", "(0, 1)"],
+    );
+    let d = Dir::new();
+    d.write("case.toml", &relax("\"none\""));
+    let o = d.fdem(&["check", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
 /// `seating_stress` is a positive stress, of relax stages only, and needs a top platen.
 #[test]
 fn seating_stress_is_checked() {
