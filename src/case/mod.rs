@@ -199,8 +199,8 @@ pub enum StageKind {
         /// Also require the unbalanced-force ratio below this (`docs/theory.md` §8); `None`: the
         /// kinetic-energy criterion alone.
         until_force_ratio: Option<f64>,
-        /// Hold the top platen by servo at this stress (Pa) while the sample relaxes instead of
-        /// lifting it clear (`docs/theory.md` §9); `None`: lifted clear.
+        /// Seat the top platen and drive it by servo towards this stress (Pa) while the sample
+        /// relaxes, instead of lifting it clear (`docs/theory.md` §9); `None`: lifted clear.
         seating_stress: Option<f64>,
     },
     Compress {

@@ -8,9 +8,11 @@
 //! §8).
 //!
 //! With `seating_stress` the platen is not lifted: it is lowered onto the sample's highest point
-//! and held there by servo (`Motion::Servo`, `docs/theory.md` §9) at that stress while the sample
-//! relaxes, so that the locked-in stresses of the upper part relax against a seated platen
-//! instead of pushing the released top up (`docs/validation/equilibrium.md`).
+//! and driven by servo (`Motion::Servo`, `docs/theory.md` §9) towards that stress while the
+//! sample relaxes, so that the upper part relaxes against a seated platen instead of unloading
+//! to its own weight. The servo lags the packing's locked-in stress: the stress it ends at is in
+//! the summary's `servo` entry, not guaranteed to equal the target
+//! (`docs/validation/equilibrium.md`).
 
 use super::checks;
 use super::compress::START_IMBALANCE_BOUND;
