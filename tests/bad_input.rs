@@ -491,6 +491,62 @@ fn wall_friction_plane_and_force_ratio_are_checked() {
     );
 }
 
+/// `until_force_ratio` is a number in (0, 1) or `"none"`; `"none"` is accepted (`fdem check`
+/// exits 0 and prints the relax stage).
+#[test]
+fn until_force_ratio_takes_a_number_or_none() {
+    let relax = |v: &str| {
+        format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nuntil_force_ratio = {v}\n")
+    };
+    rejects(
+        &relax("\"sometimes\""),
+        &[],
+        &["stage.rest.until_force_ratio", "\"none\""],
+    );
+    rejects(
+        &relax("1.5"),
+        &[],
+        &["stage.rest.until_force_ratio", "(0, 1)"],
+    );
+    let d = Dir::new();
+    d.write("case.toml", &relax("\"none\""));
+    let o = d.fdem(&["check", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+/// `seating_stress` is a positive stress, of relax stages only, and needs a top platen.
+#[test]
+fn seating_stress_is_checked() {
+    rejects(
+        &format!(
+            "{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = -1e5\n"
+        ),
+        &[],
+        &["stage.rest.seating_stress = -1e5", "> 0"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = \"low\"\n"),
+        &[],
+        &["case.toml:", "seating_stress", "expected"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"load\"\nkind = \"compress\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.load.seating_stress", "relax stages"],
+    );
+    rejects(
+        &format!("{SMALL_SAMPLE}\n[[stage]]\nname = \"shear\"\nkind = \"biaxial\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.shear.seating_stress", "relax stages"],
+    );
+    rejects(
+        &(with("porosity = 0.2", "porosity = 0.2\nwalls = false")
+            + "\n[[body]]\nname = \"floor\"\npolygon = [[0.0, -0.1], [1.0, -0.1], [1.0, 0.0], [0.0, 0.0]]\nmotion = \"fixed\"\n\n[[stage]]\nname = \"rest\"\nkind = \"relax\"\nseating_stress = 1e5\n"),
+        &[],
+        &["stage.rest.seating_stress", "no body named \"top\""],
+    );
+}
+
 /// The tangential spring model is one of the two documented names.
 #[test]
 fn tangential_model_is_checked() {

@@ -91,3 +91,57 @@ fn kinetic_damping_brings_a_block_to_static_equilibrium() {
         "undamped, the floor force {fy} N/m should still swing about the weight {weight} N/m"
     );
 }
+
+/// The tiny granular case without its load stage, relaxed to the force criterion 0.01 with the
+/// extra settings `sets`; its relax stage's summary entry.
+fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {
+    let path = format!("{}/configs/tiny_granular.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let cut = text.find("[[stage]]\nname = \"load\"").unwrap();
+    let case = text[..cut].replace("output = \"../out/tiny-granular\"", "output = \"out\"")
+        + "[output]\nframe_every = 0\nenergy_every = 0\n";
+    d.write("tiny.toml", &case);
+    let mut args = vec!["run", "tiny.toml", "--quiet", "--output", out];
+    args.extend(["--set", "stage.relax.until_force_ratio=0.01"]);
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = d.fdem(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    summary["stages"][1].clone()
+}
+
+/// `seating_stress` (docs/validation/equilibrium.md): the relax stage seats the top platen and
+/// drives it by servo towards that stress instead of lifting it clear. On the tiny case it
+/// relaxes to the force criterion with the platen carrying a stress of the target's order (more
+/// than half of 0.2 MPa; the servo's lag against the packing's locked-in stress leaves it off the
+/// target: 0.24 MPa measured), the servo entry and the wall-stress summary agreeing, and the
+/// walls in balance with the weight. Lifted clear, the same packing leaves the platen below half
+/// the target (38 kPa measured: the released top reaches it) and no servo acts.
+#[test]
+fn seating_stress_seats_the_platen_while_the_sample_relaxes() {
+    let d = Dir::new();
+    let target = 2e5;
+    let st = tiny_relax(&d, "seated", &["stage.relax.seating_stress=2e5"]);
+    assert_eq!(st["ended_by"], "criterion", "{st}");
+    assert!(st["force_ratio"].as_f64().unwrap() < 0.01, "{st}");
+    assert!(st["wall_imbalance"].as_f64().unwrap() < 0.02, "{st}");
+    let servo = &st["servo"][0];
+    assert_eq!(servo["body"], "top", "{st}");
+    assert_eq!(servo["target_stress"].as_f64().unwrap(), target, "{st}");
+    let held = servo["held_stress"].as_f64().unwrap();
+    let top = st["top_stress"].as_f64().unwrap();
+    assert!((top - held).abs() < 1e-9 * target, "top {top} Pa: {st}");
+    assert!(top > 0.5 * target, "seated platen stress {top} Pa: {st}");
+    let lifted = tiny_relax(&d, "lifted", &[]);
+    assert!(lifted.get("servo").is_none(), "{lifted}");
+    let free = lifted["top_stress"].as_f64().unwrap();
+    assert!(
+        free < 0.5 * target,
+        "lifted platen stress {free} Pa: {lifted}"
+    );
+}

@@ -294,6 +294,9 @@ pub enum StageKind {
         /// Also require the unbalanced-force ratio below this (`docs/theory.md` §8); `None`: the
         /// kinetic-energy criterion alone.
         until_force_ratio: Option<f64>,
+        /// Seat the top platen and drive it by servo towards this stress (Pa) while the sample
+        /// relaxes, instead of lifting it clear (`docs/theory.md` §9); `None`: lifted clear.
+        seating_stress: Option<f64>,
     },
     /// Confined compression: the top platen moves down at a constant speed.
     Compress {

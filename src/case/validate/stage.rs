@@ -133,6 +133,9 @@ fn stage_kind(
         || s.until_strain.is_some()
         || s.modulus_window.is_some()
         || s.modulus_from.is_some();
+    if kind_word != "relax" {
+        only(s.seating_stress.is_some(), "seating_stress", "relax stages")?;
+    }
     if kind_word != "biaxial" {
         only(
             s.confining_stress.is_some(),
@@ -190,18 +193,8 @@ fn stage_kind(
                     false,
                     "until_kinetic_ratio",
                 )?,
-                until_force_ratio: match s.until_force_ratio {
-                    Some(r) => Some(c.range(
-                        &k("until_force_ratio"),
-                        r,
-                        0.0,
-                        1.0,
-                        false,
-                        false,
-                        "until_force_ratio",
-                    )?),
-                    None => None,
-                },
+                until_force_ratio: until_force_ratio(c, &k("until_force_ratio"), s)?,
+                seating_stress: seating_stress(c, &k("seating_stress"), s.seating_stress, bodies)?,
             })
         }
         "compress" => {
@@ -229,6 +222,37 @@ fn stage_kind(
         }
         other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\", \"shear\""))),
     }
+}
+
+/// A relax stage's `until_force_ratio`: a number in (0, 1), or `"none"` for the kinetic
+/// criterion alone.
+fn until_force_ratio(c: &Check, key: &str, s: &RawStage) -> R<Option<f64>> {
+    let allowed = "allowed: a number in (0, 1), or \"none\" (the kinetic criterion alone)";
+    let r = match &s.until_force_ratio {
+        None => return Ok(D::UNTIL_FORCE_RATIO),
+        Some(toml::Value::String(w)) if w == "none" => return Ok(None),
+        Some(toml::Value::Float(x)) => *x,
+        Some(toml::Value::Integer(i)) => *i as f64,
+        Some(_) => return Err(c.err(key, allowed)),
+    };
+    c.range(key, r, 0.0, 1.0, false, false, "until_force_ratio")
+        .map(Some)
+        .map_err(|_| c.err(key, format!("{r} is out of range; {allowed}")))
+}
+
+/// A relax stage's `seating_stress`: positive, and only where there is a `top` wall to hold.
+fn seating_stress(c: &Check, key: &str, v: Option<f64>, bodies: &[String]) -> R<Option<f64>> {
+    let Some(v) = v else {
+        return Ok(D::SEATING_STRESS);
+    };
+    let v = c.positive(key, v, "seating stress (Pa, compression positive)")?;
+    if !bodies.iter().any(|b| b == "top") {
+        return Err(c.err(
+            key,
+            "the seating stress is held by the top platen: the case has no body named \"top\"",
+        ));
+    }
+    Ok(Some(v))
 }
 
 /// Per-body motion overrides, in name order; every name must be a body of the case.
