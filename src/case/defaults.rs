@@ -185,7 +185,7 @@ pub const SERVO_MAX_VELOCITY: f64 = 0.2;
 pub const SERVO_TOLERANCE: f64 = 0.005;
 /// See [`SERVO_TOLERANCE`].
 pub const SERVO_HOLD_STEPS: u64 = 200;
-/// The servo's relaxation factor α < 1 (`docs/theory.md` §9).
+/// The servo's relaxation factor α < 1 (`docs/theory.md` §9.1).
 pub const SERVO_RELAXATION: f64 = 0.5;
 /// `stage.record_every`, steps.
 pub const RECORD_EVERY: PerKind<u64> = PerKind {

@@ -52,20 +52,38 @@ fn e50(rows: &[Row], peak: usize) -> Option<f64> {
     (e > 0.0).then(|| half / e)
 }
 
-/// Plane-strain Hooke's law between two rows (`docs/theory.md` §9): with E' = E/(1 − ν²) and
-/// ν' = ν/(1 − ν), Δε_a = (Δσ1 − ν'Δσ3)/E' and Δε_3 = (Δσ3 − ν'Δσ1)/E'; solved for a = 1/E',
-/// b = ν'/E', then ν = ν'/(1 + ν') and E = E'(1 − ν²).
-fn hooke(a: &Row, b: &Row) -> Option<(f64, f64)> {
-    let (d1, d3) = (b.sigma1 - a.sigma1, b.sigma3 - a.sigma3);
-    let (ea, e3) = (b.axial - a.axial, b.lateral - a.lateral);
-    // [d1, −d3; d3, −d1] [a; b] = [ea; e3]
-    let det = -d1 * d1 + d3 * d3;
-    if det == 0.0 || ea <= 0.0 {
+/// Plane-strain Hooke's law fitted to rows (`docs/theory.md` §9.2, eq. 9.7): with
+/// E' = E/(1 − ν²) and ν' = ν/(1 − ν), ε_a = a σ1 − b σ3 + c_a and ε_3 = a σ3 − b σ1 + c_3 with
+/// a = 1/E', b = ν'/E'; the least-squares a, b of both equations together (the data centred,
+/// which removes c_a, c_3) solve
+/// `[A −B; B −A] [a; b] = [R1; R2]`, A = Σ(σ1² + σ3²), B = 2Σσ1σ3, R1 = Σ(σ1ε_a + σ3ε_3),
+/// R2 = Σ(σ3ε_a + σ1ε_3); then ν = ν'/(1 + ν') and E = E'(1 − ν²). A fit over the rows rather
+/// than the increment between two of them: the lateral response of a sample lags the platen by
+/// its wave transit, a constant offset the fit leaves out.
+fn hooke(rows: &[Row]) -> Option<(f64, f64)> {
+    let n = rows.len() as f64;
+    if n < 2.0 {
         return None;
     }
-    let inv_e = (-d1 * ea + d3 * e3) / det;
-    let nu_e = (-d3 * ea + d1 * e3) / det;
-    if inv_e <= 0.0 {
+    let mean = |f: fn(&Row) -> f64| rows.iter().map(f).sum::<f64>() / n;
+    let (m1, m3) = (mean(|r| r.sigma1), mean(|r| r.sigma3));
+    let (ma, ml) = (mean(|r| r.axial), mean(|r| r.lateral));
+    let (mut sa, mut sb, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0);
+    for r in rows {
+        let (s1, s3) = (r.sigma1 - m1, r.sigma3 - m3);
+        let (ea, e3) = (r.axial - ma, r.lateral - ml);
+        sa += s1 * s1 + s3 * s3;
+        sb += 2.0 * s1 * s3;
+        r1 += s1 * ea + s3 * e3;
+        r2 += s3 * ea + s1 * e3;
+    }
+    let det = sb * sb - sa * sa;
+    if det == 0.0 {
+        return None;
+    }
+    let inv_e = (sb * r2 - sa * r1) / det;
+    let nu_e = (sa * r2 - sb * r1) / det;
+    if inv_e.is_nan() || inv_e <= 0.0 {
         return None;
     }
     let (e_ps, nu_ps) = (1.0 / inv_e, nu_e / inv_e);
@@ -105,7 +123,39 @@ pub fn summarize(b: &Biaxial, confining_stress: f64) -> BiaxialSummary {
     out.e50 = e50(rows, peak);
     out.plane_strain_modulus = slope(upto.iter().map(|r| (r.axial, r.q())));
     out.lateral_strain_ratio = slope(upto.iter().map(|r| (r.axial, r.lateral))).map(|s| -s);
-    (out.young, out.poisson) = hooke(&rows[0], &rows[peak]).unzip();
+    (out.young, out.poisson) = hooke(upto).unzip();
     out.max_servo_error = Some(rows.iter().map(|r| r.servo_error).fold(0.0, f64::max));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows of an elastic sample (E = 20 GPa, ν = 0.2) whose σ3 drifts and whose lateral strain
+    /// carries a constant lag (an offset from the second row on): the fit over the rows from the
+    /// second gives E and ν to rounding.
+    #[test]
+    fn hooke_fit_recovers_e_and_nu_through_a_lateral_lag() {
+        let (e, nu) = (20e9, 0.2);
+        let (e_ps, nu_ps) = (e / (1.0 - nu * nu), nu / (1.0 - nu));
+        let rows: Vec<Row> = (0..40)
+            .map(|i| {
+                let s1 = 1e6 + 1e5 * i as f64;
+                let s3 = 1e6 + 2e3 * (i as f64).sqrt();
+                let (d1, d3) = (s1 - 1e6, s3 - 1e6);
+                Row {
+                    axial: (d1 - nu_ps * d3) / e_ps,
+                    volumetric: 0.0,
+                    lateral: (d3 - nu_ps * d1) / e_ps + if i > 0 { 3e-7 } else { 0.0 },
+                    sigma1: s1,
+                    sigma3: s3,
+                    servo_error: 0.0,
+                }
+            })
+            .collect();
+        let (fe, fnu) = hooke(&rows[1..]).expect("a fit");
+        assert!((fe / e - 1.0).abs() < 1e-9, "{fe}");
+        assert!((fnu / nu - 1.0).abs() < 1e-9, "{fnu}");
+    }
 }

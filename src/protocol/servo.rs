@@ -1,12 +1,15 @@
-//! The wall servo (`docs/theory.md` §9): a kinematic wall with [`Motion::Servo`] moves normal to
-//! itself at `v = G (σ_target − σ)`, capped at its `max_velocity`, with the gain
-//! `G = α / (k_σ Δt)` from the stiffness `k_σ` (Pa/m) of the potential contact between the wall
-//! and the bodies it presses: a wall displacement `δ` raises the contact stress by at most
-//! `k_σ δ`, so one step closes at most the share α < 1 of the error and the servo cannot
-//! overshoot through its contact, whatever the sample.
+//! The wall servo (`docs/theory.md` §9.1): a kinematic wall with [`Motion::Servo`] moves normal
+//! to itself at `v = u + G (σ_target − σ)` (eq. 9.1), capped at its `max_velocity`: `u` is the
+//! velocity of the material it presses (the touching nodes' mean normal velocity) and the gain
+//! `G = α / (k_σ Δt)` comes from the stiffness `k_σ` (Pa/m) of the potential contact between the
+//! wall and the bodies it presses. Relative to that material a wall displacement `δ` raises the
+//! contact stress by at most `k_σ δ`, so one step closes at most the share α < 1 of the error and
+//! the servo cannot overshoot through its contact, whatever the sample; following `u` removes the
+//! lag `u / G` of a purely proportional law while the sample deforms.
 //!
-//! The driver updates every servo wall's velocity after each step (from the forces of that
-//! step), in every stage kind; the velocity is part of the checkpointed state.
+//! The driver updates every servo wall's velocity after each step (from the forces and node
+//! velocities of that step), in every stage kind; the velocity is part of the checkpointed
+//! state, and the law has no other state.
 
 use super::relax::extent;
 use crate::case::defaults::SERVO_RELAXATION;
@@ -89,31 +92,50 @@ fn longest_edge(s: &Solver) -> f64 {
     e
 }
 
-/// The wall's current contact stiffness (Pa/m): k_σ × the share of the span in contact, that
-/// share bounded above by (touching nodes, at least one) × the longest free edge / span, and
-/// by 1 (`docs/theory.md` §9.1). A free node touches when it lies beyond the wall's inner face,
-/// within the wall's extent along it.
-pub fn current_stiffness(s: &Solver, w: &Wall, span: f64) -> f64 {
+/// The free nodes touching the wall, with their depth beyond its inner face (m, > 0): a free
+/// node touches when it lies beyond the wall's inner face, within the wall's extent along it.
+fn touching<'a>(s: &'a Solver, w: &Wall) -> impl Iterator<Item = (u32, f64)> + 'a {
     let axis = usize::from(w.normal[1] != 0.0);
     let sign = w.normal[axis];
     let (lo, hi) = extent(s, w.body, axis);
     let face = if sign > 0.0 { hi } else { lo };
     let (a_lo, a_hi) = extent(s, w.body, 1 - axis);
-    let touching = s
-        .free_nodes
-        .iter()
-        .filter(|&&n| {
-            let x = s.model.x[n as usize];
-            (x[axis] - face) * sign < 0.0 && x[1 - axis] >= a_lo && x[1 - axis] <= a_hi
-        })
-        .count()
-        .max(1);
+    s.free_nodes.iter().filter_map(move |&n| {
+        let x = s.model.x[n as usize];
+        let depth = (face - x[axis]) * sign;
+        (depth > 0.0 && x[1 - axis] >= a_lo && x[1 - axis] <= a_hi).then_some((n, depth))
+    })
+}
+
+/// The wall's current contact stiffness (Pa/m): k_σ × the share of the span in contact, that
+/// share bounded above by (touching nodes, at least one) × the longest free edge / span, and
+/// by 1 (`docs/theory.md` §9.1, eq. 9.3).
+pub fn current_stiffness(s: &Solver, w: &Wall, span: f64) -> f64 {
+    let n = touching(s, w).count().max(1);
     let share = if span > 0.0 {
-        (touching as f64 * w.edge / span).min(1.0)
+        (n as f64 * w.edge / span).min(1.0)
     } else {
         1.0
     };
     w.stiffness * share
+}
+
+/// The velocity u of the material the wall presses, along its inward normal (m/s;
+/// `docs/theory.md` §9.1, eq. 9.4): the mean of the touching nodes' normal velocities weighted
+/// by their depth beyond the face, so that a node entering or leaving contact counts from or to
+/// zero; 0 when none touches. Summed in node order (deterministic).
+pub fn contact_velocity(s: &Solver, w: &Wall) -> f64 {
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for (n, depth) in touching(s, w) {
+        let v = s.model.v[n as usize];
+        sum += depth * (v[0] * w.normal[0] + v[1] * w.normal[1]);
+        weight += depth;
+    }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        0.0
+    }
 }
 
 /// The inward normal of a wall: from its name for the container walls, else across its thinner
@@ -184,11 +206,12 @@ pub fn stress(s: &Solver, w: &Wall, forces: &[[f64; 2]]) -> f64 {
     -(f[0] * w.normal[0] + f[1] * w.normal[1]) / span(s, w)
 }
 
-/// The servo law (`docs/theory.md` §9): the wall's normal speed for a stress error, capped,
-/// with the gain from the contact stiffness `k` (Pa/m).
-pub fn speed(k: f64, target: f64, held: f64, max_velocity: f64, dt: f64) -> f64 {
+/// The servo law (`docs/theory.md` §9.1, eq. 9.1): the wall's normal speed for a stress error,
+/// `follow` + G (target − held) with G = α/(k Δt) from the contact stiffness `k` (Pa/m) and
+/// `follow` the velocity of the material it presses (m/s), capped at ±`max_velocity`.
+pub fn speed(k: f64, target: f64, held: f64, follow: f64, max_velocity: f64, dt: f64) -> f64 {
     let gain = SERVO_RELAXATION / (k * dt);
-    (gain * (target - held)).clamp(-max_velocity, max_velocity)
+    (follow + gain * (target - held)).clamp(-max_velocity, max_velocity)
 }
 
 /// Sets every servo wall's velocity for the next step of length `dt`.
@@ -208,7 +231,7 @@ pub fn update(s: &mut Solver, walls: &[Wall], dt: f64) {
         let span = span(s, w);
         let held = -(forces[w.body][0] * w.normal[0] + forces[w.body][1] * w.normal[1]) / span;
         let k = current_stiffness(s, w, span);
-        let v = speed(k, target, held, max_velocity, dt);
+        let v = speed(k, target, held, contact_velocity(s, w), max_velocity, dt);
         let r = s.model.bodies[w.body].nodes.clone();
         s.model.v[r.start as usize..r.end as usize].fill([v * w.normal[0], v * w.normal[1]]);
     }

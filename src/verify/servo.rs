@@ -79,7 +79,9 @@ pub fn hold(quick: bool) -> Vec<Row> {
 /// A biaxial stage on the elastic block at σ3 = 1 MPa to 0.02 % axial strain: the Young's
 /// modulus and Poisson's ratio of plane-strain Hooke's law fitted to the stage's rows, within
 /// 1 % (the contact layers' compliance, ~0.4 % of the axial strain, and the dynamics of the
-/// loading are the error sources).
+/// loading are the error sources); and the side walls held at σ3 within 1 % while the block
+/// shears and widens (the largest `servo_error` of the rows; a purely proportional law,
+/// `docs/theory.md` §9.1, lags this loading by 2.7 %).
 pub fn biaxial() -> Vec<Row> {
     timed(|| {
         let stage =
@@ -106,6 +108,13 @@ pub fn biaxial() -> Vec<Row> {
                 "Poisson's ratio",
                 NU,
                 get("poisson"),
+                1e-2,
+            ),
+            row(
+                "biaxial elastic",
+                "sigma3 error while shearing",
+                0.0,
+                get("max_servo_error"),
                 1e-2,
             ),
         ]
