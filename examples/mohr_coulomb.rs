@@ -100,7 +100,13 @@ fn draw(path: &str, peaks: &[Peak], fit: Option<(f64, f64)>) -> Result<(), Strin
                 });
         }
         if let Some((c, phi)) = fit {
-            let line = [(0.0, c * mpa), (right, c * mpa + right * phi.tan())];
+            // ended inside the frame (plotters would pin a point beyond it to the edge)
+            let end = if phi.tan() > 0.0 {
+                right.min((top - c * mpa) / phi.tan())
+            } else {
+                right
+            };
+            let line = [(0.0, c * mpa), (end, c * mpa + end * phi.tan())];
             chart
                 .draw_series(DashedLineSeries::new(line, 10, 6, BLACK.stroke_width(2)))
                 .map_err(|e| err(&e))?
