@@ -20,7 +20,7 @@ use crate::geom::Vec2;
 use serde::{Deserialize, Serialize};
 
 /// A candidate contact pair and its friction history (slip per ordering and contactor edge).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Pair {
     /// The two triangles, `a < b`.
     pub a: u32,
@@ -36,6 +36,14 @@ pub struct Pair {
     /// kernel decides for it until the next detection (the same result either way).
     #[serde(skip, default = "near_by_default")]
     pub near: bool,
+}
+
+/// Two pairs are equal when their triangles and slips are: `near` is a cache of the last
+/// detection that changes no result.
+impl PartialEq for Pair {
+    fn eq(&self, other: &Pair) -> bool {
+        (self.a, self.b, self.slip) == (other.a, other.b, other.slip)
+    }
 }
 
 /// A pair read back from a checkpoint goes through the kernel.
