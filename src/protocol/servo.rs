@@ -30,12 +30,27 @@ pub struct Wall {
     /// The longest edge of the free bodies' triangles: the contact length one touching node
     /// stands for, at most.
     pub edge: f64,
+    /// Whether the wall follows the material it presses (the `u` of eq. 9.4) or moves by the
+    /// proportional term alone: false for the platen of a shear box (`docs/theory.md` §10.2),
+    /// whose upper half rocks while it slides; following it passes that rocking into σ_n.
+    #[serde(default = "follows_by_default")]
+    pub follow: bool,
+}
+
+fn follows_by_default() -> bool {
+    true
+}
+
+/// A shear box (bodies `lower` and `upper`): its platen does not follow the sample.
+fn in_shear_box(s: &Solver) -> bool {
+    s.model.body_index("lower").is_some() && s.model.body_index("upper").is_some()
 }
 
 /// The servo walls of the current motions, in body order.
 pub fn walls(s: &Solver) -> Vec<Wall> {
     let h_free = min_height(s, |b| !s.derived.kinematic[b]);
     let edge = longest_edge(s);
+    let follow = !in_shear_box(s);
     (0..s.model.bodies.len())
         .filter(|&b| matches!(s.state.motion[b], Motion::Servo { .. }))
         .map(|b| {
@@ -52,6 +67,7 @@ pub fn walls(s: &Solver) -> Vec<Wall> {
                 normal: normal(s, b),
                 stiffness: 3.0 * s.config.law.pn * (inv(h_wall) + inv(h_free)),
                 edge,
+                follow,
             }
         })
         .collect()
@@ -233,7 +249,18 @@ pub fn update(s: &mut Solver, walls: &[Wall], dt: f64) {
         let span = span(s, w);
         let held = -(forces[w.body][0] * w.normal[0] + forces[w.body][1] * w.normal[1]) / span;
         let k = current_stiffness(s, w, span);
-        let v = speed(k, target, held, contact_velocity(s, w), max_velocity, dt);
+        let v = speed(
+            k,
+            target,
+            held,
+            if w.follow {
+                contact_velocity(s, w)
+            } else {
+                0.0
+            },
+            max_velocity,
+            dt,
+        );
         let r = s.model.bodies[w.body].nodes.clone();
         s.model.v[r.start as usize..r.end as usize].fill([v * w.normal[0], v * w.normal[1]]);
     }
