@@ -243,7 +243,7 @@ fn a_shear_box_only_serves_a_shear_stage() {
 
 #[test]
 fn granular_direct_shear_consolidates_dilates_and_mobilises_friction() {
-    // configs/direct_shear.toml, sheared by 0.2 mm instead of 2 mm
+    // configs/direct_shear.toml in a 0.05 m box, sheared by 0.2 mm instead of 2 mm
     let d = Dir::new();
     d.write("case.toml", include_str!("../configs/direct_shear.toml"));
     let o = d.fdem(&[
@@ -254,6 +254,9 @@ fn granular_direct_shear_consolidates_dilates_and_mobilises_friction() {
         "g",
         "--set",
         "stage.shear.until_displacement=2e-4",
+        // the config's first, narrower box (52 particles) keeps the test fast
+        "--set",
+        "sample.box=[0.05, 0.05]",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let csv = String::from_utf8(read(&d, "g", "shear.csv")).unwrap();
