@@ -10,7 +10,9 @@
 //!   of the target edge `s = element_size · 2a`, with the mean of `a²` over the class (the mesher
 //!   makes about twice as many);
 //! * walls: their area over the triangle of their target edge (the wall thickness, at most twice
-//!   the finest class's element); explicit bodies: their area over the triangle of theirs.
+//!   the finest class's element); explicit bodies: their area over the triangle of theirs, or
+//!   their outline over 6 s if more (a thin spike has little area: one of 3.9 km at s = 3.1 mm
+//!   meshed into 1.56 M triangles, one per 1.6 s of outline, where its area gave 2·10⁵).
 
 use crate::case::defaults::{MAX_PARTICLES, MAX_SHEAR_DISPLACEMENT_FRACTION, MAX_TRIANGLES};
 use crate::case::{BodySpec, Case, Container, SampleSpec};
@@ -117,7 +119,13 @@ fn body_triangles(case: &Case, b: &BodySpec) -> f64 {
         }
     }
     let size = b.element_size.unwrap_or(case.mesh.element_size * diameter);
-    geom::signed_area(&b.polygon).abs() / tri_area(size)
+    // a long thin body (a spike) has little area but a long outline (module doc)
+    let n = b.polygon.len();
+    let perimeter: f64 = (0..n)
+        .map(|i| geom::dist(b.polygon[i], b.polygon[(i + 1) % n]))
+        .sum();
+    let by_area = geom::signed_area(&b.polygon).abs() / tri_area(size);
+    by_area.max(perimeter / (6.0 * size))
 }
 
 /// True when `v` is within `limit` (a non-finite estimate never is).
