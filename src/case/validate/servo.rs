@@ -20,23 +20,6 @@ pub(super) fn require_walls(c: &Check, key: &str, kind: &str, bodies: &[String])
     Err(c.err(key, format!("a {kind} stage needs bodies named bottom, left, right and top (a [sample] with walls, or [[body]] entries); missing: {}", missing.join(", "))))
 }
 
-/// Refuses the first key of `foreign` (name, given, the kinds it belongs to) that the stage
-/// gives: it is not a key of a `kind` stage.
-pub(super) fn refuse_foreign(
-    c: &Check,
-    k: &dyn Fn(&str) -> String,
-    kind: &str,
-    foreign: &[(&str, bool, &str)],
-) -> R<()> {
-    match foreign.iter().find(|f| f.1) {
-        Some((key, _, kinds)) => Err(c.err(
-            &k(key),
-            format!("{key} is not a key of a {kind} stage (it belongs to {kinds})"),
-        )),
-        None => Ok(()),
-    }
-}
-
 /// The biaxial stage's own keys; `k` builds a key path of this stage.
 pub(super) fn biaxial(
     c: &Check,
@@ -68,7 +51,12 @@ pub(super) fn biaxial(
         ),
         ("modulus_from", s.modulus_from.is_some(), "compress stages"),
     ];
-    refuse_foreign(c, k, "biaxial", &foreign)?;
+    if let Some((key, _, kinds)) = foreign.iter().find(|f| f.1) {
+        return Err(c.err(
+            &k(key),
+            format!("{key} is not a key of a biaxial stage (it belongs to {kinds})"),
+        ));
+    }
     require_walls(c, &k("kind"), "biaxial", bodies)?;
     Ok(StageKind::Biaxial {
         confining_stress: c.positive(

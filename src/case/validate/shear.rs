@@ -87,7 +87,12 @@ pub(super) fn shear(
         ),
         ("modulus_from", s.modulus_from.is_some(), "compress stages"),
     ];
-    super::servo::refuse_foreign(c, k, "shear", &foreign)?;
+    if let Some((key, _, kinds)) = foreign.iter().find(|f| f.1) {
+        return Err(c.err(
+            &k(key),
+            format!("{key} is not a key of a shear stage (it belongs to {kinds})"),
+        ));
+    }
     let missing: Vec<&str> = SHEAR_BOX
         .iter()
         .copied()
