@@ -25,7 +25,7 @@ pub fn ignored_field(path: &str) -> bool {
 }
 
 /// The leaves of `v` with their paths, in key order (serde_json's maps are sorted).
-fn leaves<'a>(path: String, v: &'a Value, out: &mut Vec<(String, &'a Value)>) {
+pub(crate) fn leaves<'a>(path: String, v: &'a Value, out: &mut Vec<(String, &'a Value)>) {
     match v {
         Value::Object(m) => {
             for (k, x) in m {

@@ -13,6 +13,7 @@ mod joint;
 mod servo;
 mod shear;
 mod stability;
+mod threads;
 mod waves;
 
 use crate::case::{self, Case};

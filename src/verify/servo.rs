@@ -2,6 +2,7 @@
 //! elastic block, and a biaxial test of an elastic block, whose plane-strain E and ν are known.
 
 use super::elastic::row;
+use super::threads::on_one_and_two;
 use super::{auto_dt, settings, setup, timed, Row};
 use crate::protocol::servo;
 
@@ -81,18 +82,18 @@ pub fn hold(quick: bool) -> Vec<Row> {
 /// 1 % (the contact layers' compliance, ~0.4 % of the axial strain, and the dynamics of the
 /// loading are the error sources); and the side walls held at σ3 within 1 % while the block
 /// shears and widens (the largest `servo_error` of the rows; a purely proportional law,
-/// `docs/theory.md` §9.1, lags this loading by 2.7 %).
+/// `docs/theory.md` §9.1, lags this loading by 2.7 %). The case runs on one thread and on two;
+/// the rows come from the two-thread run, and a fourth row counts the files that differ.
 pub fn biaxial() -> Vec<Row> {
     timed(|| {
         let stage =
             "[[stage]]\nkind = \"biaxial\"\nconfining_stress = 1e6\nplaten_velocity = 0.005\n\
                      until_strain = 2e-4\nrecord_every = 50\nmax_steps = 200000\n";
         let text = block(&["bottom", "left", "right", "top"], "\"fixed\"", stage);
-        let summary = run_to_summary(&text, "biaxial");
+        let (out, same) = on_one_and_two("biaxial elastic", &text, "biaxial");
         let get = |k: &str| {
-            summary
-                .as_ref()
-                .and_then(|v| v[k].as_f64())
+            out.as_ref()
+                .and_then(|o| o.stage[k].as_f64())
                 .unwrap_or(f64::NAN)
         };
         vec![
@@ -117,24 +118,9 @@ pub fn biaxial() -> Vec<Row> {
                 get("max_servo_error"),
                 1e-2,
             ),
+            same,
         ]
     })
-}
-
-/// Runs a case into a fresh temporary folder and returns its first stage's summary entry.
-pub(super) fn run_to_summary(text: &str, tag: &str) -> Option<serde_json::Value> {
-    let mut case = crate::case::from_text("verify.toml", text).expect("verification case");
-    let dir = std::env::temp_dir().join(format!("fdem-verify-{tag}-{}", std::process::id()));
-    case.run.output = dir.clone();
-    let opts = crate::protocol::RunOptions {
-        quiet: true,
-        ..Default::default()
-    };
-    let ok = crate::protocol::run_case(&case, &opts).is_ok();
-    let read = std::fs::read_to_string(dir.join("summary.json")).ok();
-    let _ = std::fs::remove_dir_all(&dir);
-    let v: serde_json::Value = serde_json::from_str(&read?).ok()?;
-    ok.then(|| v["stages"][0].clone())
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! τ/σ_n is tan φ of the blocks' contact.
 
 use super::elastic::row;
-use super::servo::run_to_summary;
+use super::threads::on_one_and_two;
 use super::{timed, Row};
 
 /// The friction angle of the blocks' contact, degrees.
@@ -47,23 +47,26 @@ fn case() -> String {
 }
 
 /// The residual τ/σ_n of the sliding blocks against tan φ, within 1 % (the blocks' elastic
-/// shear before the slip, a few µm, is left behind the residual window).
+/// shear before the slip, a few µm, is left behind the residual window); and the files that
+/// differ between a run on one thread and one on two (the rows come from the two-thread run).
 pub fn blocks() -> Vec<Row> {
     timed(|| {
-        let summary = run_to_summary(&case(), "shear");
+        let (out, same) = on_one_and_two("direct shear blocks", &case(), "shear");
         let get = |k: &str| {
-            summary
-                .as_ref()
-                .and_then(|v| v[k].as_f64())
+            out.as_ref()
+                .and_then(|o| o.stage[k].as_f64())
                 .unwrap_or(f64::NAN)
         };
-        vec![row(
-            "direct shear blocks",
-            "residual tau/sigma_n",
-            PHI.to_radians().tan(),
-            get("residual_stress_ratio"),
-            1e-2,
-        )]
+        vec![
+            row(
+                "direct shear blocks",
+                "residual tau/sigma_n",
+                PHI.to_radians().tan(),
+                get("residual_stress_ratio"),
+                1e-2,
+            ),
+            same,
+        ]
     })
 }
 
