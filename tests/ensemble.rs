@@ -153,6 +153,63 @@ fn assert_ensemble_matches_summaries(out: &Path) {
     }
 }
 
+/// `fdem ensemble --modulus-window --modulus-from --name` on the replicas in `a`: under the
+/// protocol they ran with (auto, top) every value is the summaries' own, exactly; under another
+/// window and wall the modulus changes and the rest stays; bad flags exit 2, naming the flag.
+fn refits(d: &Dir, a: &Path) {
+    let refit = |name: &str, window: &str, from: &str| {
+        let o = d.fdem(&[
+            "ensemble",
+            "a",
+            "--quiet",
+            "--modulus-window",
+            window,
+            "--modulus-from",
+            from,
+            "--name",
+            name,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        json(&a.join(format!("{name}.json")))
+    };
+    let plain = json(&a.join("ensemble.json"));
+    assert_eq!(plain["refit"], Value::Null);
+    let same = refit("same", "auto", "top");
+    assert_eq!(same["refit"]["modulus_window"], "auto");
+    assert_eq!(same["refit"]["modulus_from"], "top");
+    assert_eq!(same["replicas"], plain["replicas"]);
+    assert_eq!(same["statistics"], plain["statistics"]);
+    assert!(a.join("same.csv").is_file());
+    let other = refit("bottom", "0.001,0.003", "bottom");
+    assert_eq!(other["refit"]["modulus_window"]["strain"][1], 0.003);
+    for (x, y) in other["replicas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(plain["replicas"].as_array().unwrap())
+    {
+        assert_eq!(x["k0"], y["k0"]);
+        assert_eq!(x["porosity"], y["porosity"]);
+        let (m, m0) = (
+            x["constrained_modulus"].as_f64(),
+            y["constrained_modulus"].as_f64(),
+        );
+        assert!(m.is_some() && m != m0, "{m:?} vs {m0:?}");
+    }
+    for (flag, value) in [
+        ("--modulus-window", "0.02,0.01"),
+        ("--modulus-from", "side"),
+        ("--name", "a/b"),
+    ] {
+        let o = d.fdem(&["ensemble", "a", "--quiet", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        assert!(stderr(&o).contains(flag), "{}", stderr(&o));
+    }
+    for f in ["same.json", "same.csv", "bottom.json", "bottom.csv"] {
+        std::fs::remove_file(a.join(f)).unwrap();
+    }
+}
+
 /// Three replicas: the ensemble holds each replica's own values and their statistics; `--jobs 2`
 /// reproduces every file of `--jobs 1` (but timings); `fdem ensemble` rewrites the same
 /// ensemble; `--resume` after a replica was deleted recomputes that one only; a replica that
@@ -181,6 +238,7 @@ fn replicas_ensemble_jobs_and_resume() {
     let o = d.fdem(&["ensemble", "a", "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(std::fs::read(a.join("ensemble.json")).unwrap() == before);
+    refits(&d, &a);
 
     // delete one replica and resume: only that one runs again (the others keep their timings)
     std::fs::remove_dir_all(b.join("seed_0012")).unwrap();

@@ -53,13 +53,7 @@ pub(crate) enum Command {
     /// Generate the sample and run every stage of the case
     Run(RunArgs),
     /// Collect the replica folders under DIR into DIR/ensemble.json and DIR/ensemble.csv
-    Ensemble {
-        /// The folder whose subfolders hold the replicas' summary.json
-        dir: PathBuf,
-        /// Print nothing but errors
-        #[arg(long)]
-        quiet: bool,
-    },
+    Ensemble(ensemble::EnsembleArgs),
     /// Generate the sample only: grading → polygons → placement → mesh → inflation
     Generate(CaseArgs),
     /// Validate the case and print what would be built and its estimated cost
@@ -89,7 +83,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Generate(args) => generate::generate(&args),
         Command::Run(args) => run::run(&args),
-        Command::Ensemble { dir, quiet } => ensemble::ensemble(&dir, quiet),
+        Command::Ensemble(args) => ensemble::ensemble(&args),
         Command::Check { case, set } => check::check(&case, &set),
         Command::Verify {
             quick,

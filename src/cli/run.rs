@@ -183,10 +183,10 @@ fn replicas(base: &Case, n: u64, jobs: u64, args: &CaseArgs) -> Result<(), Failu
         }
     }
     if finished > 0 {
-        let e = crate::ensemble::collect(&out)?;
-        super::ensemble::write(&out, &e)?;
+        let e = crate::ensemble::collect(&out, None)?;
+        super::ensemble::write(&out, super::ensemble::NAME, &e)?;
         if !quiet {
-            super::ensemble::print(&out, &e);
+            super::ensemble::print(&out, super::ensemble::NAME, &e);
         }
     }
     if failed.is_empty() {

@@ -13,27 +13,43 @@ pub const STRAINS: [(f64, &str); 4] = [
 /// ignored) of a `stress_strain.csv` text, in row order. On a malformed file, the error names the
 /// 1-based line and what is wrong.
 pub fn parse(text: &str) -> Result<Vec<(f64, f64)>, (usize, String)> {
+    Ok(columns(text, &["strain", "stress"])?
+        .into_iter()
+        .map(|r| (r[0], r[1]))
+        .collect())
+}
+
+/// Reads the columns `names` (found by name in the header, in that order) of a CSV text, one
+/// vector per non-empty row. On a malformed file, the error names the 1-based line and what is
+/// wrong.
+pub fn columns(text: &str, names: &[&str]) -> Result<Vec<Vec<f64>>, (usize, String)> {
     let mut lines = text.lines();
     let header = lines.next().unwrap_or("");
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let find = |name: &str| {
-        cols.iter()
-            .position(|c| *c == name)
-            .ok_or((1, format!("the header has no `{name}` column: {header}")))
-    };
-    let (i_strain, i_stress) = (find("strain")?, find("stress")?);
+    let index = names
+        .iter()
+        .map(|name| {
+            cols.iter()
+                .position(|c| c == name)
+                .ok_or((1, format!("the header has no `{name}` column: {header}")))
+        })
+        .collect::<Result<Vec<usize>, _>>()?;
     let mut out = Vec::new();
     for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
         }
         let fields: Vec<&str> = line.split(',').collect();
-        let value = |i: usize, name: &str| {
-            let f = fields.get(i).map(|s| s.trim()).unwrap_or("");
-            f.parse::<f64>()
-                .map_err(|_| (k + 2, format!("{name} = \"{f}\" is not a number")))
-        };
-        out.push((value(i_strain, "strain")?, value(i_stress, "stress")?));
+        let row = index
+            .iter()
+            .zip(names)
+            .map(|(&i, name)| {
+                let f = fields.get(i).map(|s| s.trim()).unwrap_or("");
+                f.parse::<f64>()
+                    .map_err(|_| (k + 2, format!("{name} = \"{f}\" is not a number")))
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        out.push(row);
     }
     Ok(out)
 }

@@ -6,7 +6,10 @@
 //! Nothing here writes a file. See `docs/replicas.md`.
 
 pub mod curve;
+pub mod refit;
 pub mod stats;
+
+pub use refit::Protocol;
 
 pub use stats::Stat;
 
@@ -58,13 +61,18 @@ pub struct Ensemble {
     pub replicas: Vec<Replica>,
     pub skipped: Vec<Skipped>,
     pub stats: Vec<(&'static str, Stat)>,
+    /// The protocol the compress quantities were refitted under, if any ([`refit`]).
+    pub refit: Option<Protocol>,
 }
 
 /// Reads every direct subfolder of `dir` that holds a `summary.json`. A summary with an `error`
 /// (a failed or interrupted run) or without a seed is skipped, with the reason. Fails (exit 2) when
 /// `dir` is not a folder, when no finished replica is found, when two folders hold the same seed,
-/// or when a `stress_strain.csv` is malformed (the error names its file and line).
-pub fn collect(dir: &Path) -> Result<Ensemble, CaseError> {
+/// or when a `stress_strain.csv` is malformed (the error names its file and line). With `refit`,
+/// each replica's `constrained_modulus`, `secant_modulus` and `k0_incremental` are fitted again
+/// from its `stress_strain.csv` under that protocol ([`refit`]); a replica with more than one
+/// compress stage (whose rows share the file) is then refused.
+pub fn collect(dir: &Path, refit: Option<Protocol>) -> Result<Ensemble, CaseError> {
     let fail = |file: &Path, message: String| CaseError {
         file: Some(file.to_path_buf()),
         ..CaseError::new(message)
@@ -88,7 +96,7 @@ pub fn collect(dir: &Path) -> Result<Ensemble, CaseError> {
     folders.sort();
     let (mut replicas, mut skipped) = (Vec::new(), Vec::new());
     for (name, path) in &folders {
-        match read_replica(name, path)? {
+        match read_replica(name, path, refit)? {
             Ok(r) => replicas.push(r),
             Err(reason) => skipped.push(Skipped {
                 folder: name.clone(),
@@ -128,12 +136,17 @@ pub fn collect(dir: &Path) -> Result<Ensemble, CaseError> {
         replicas,
         skipped,
         stats,
+        refit,
     })
 }
 
 /// One subfolder: `Ok(Ok(replica))`, `Ok(Err(why it is skipped))`, or an error that stops the
 /// collection (a malformed `stress_strain.csv`).
-fn read_replica(name: &str, path: &Path) -> Result<Result<Replica, String>, CaseError> {
+fn read_replica(
+    name: &str,
+    path: &Path,
+    refit: Option<Protocol>,
+) -> Result<Result<Replica, String>, CaseError> {
     let file = path.join("summary.json");
     let text = match std::fs::read_to_string(&file) {
         Ok(t) => t,
@@ -162,14 +175,35 @@ fn read_replica(name: &str, path: &Path) -> Result<Result<Replica, String>, Case
         values.push(v.and_then(Value::as_f64));
     }
     let csv = path.join("stress_strain.csv");
-    let points = match std::fs::read_to_string(&csv) {
-        Ok(t) => curve::parse(&t).map_err(|(line, message)| CaseError {
-            file: Some(csv.clone()),
-            origin: Origin::File { line, col: 1 },
-            ..CaseError::new(message)
-        })?,
-        Err(_) => Vec::new(),
+    let at_line = |(line, message): (usize, String)| CaseError {
+        file: Some(csv.clone()),
+        origin: Origin::File { line, col: 1 },
+        ..CaseError::new(message)
     };
+    let text = std::fs::read_to_string(&csv).ok();
+    let points = match &text {
+        Some(t) => curve::parse(t).map_err(at_line)?,
+        None => Vec::new(),
+    };
+    if let Some(p) = refit {
+        let compress = stages.iter().filter(|st| st["kind"] == "compress").count();
+        if compress > 1 {
+            return Err(CaseError {
+                file: Some(csv.clone()),
+                ..CaseError::new(format!(
+                    "cannot refit the modulus of {name}: it has {compress} compress stages, whose rows share stress_strain.csv"
+                ))
+            });
+        }
+        let fitted = match (&text, compress) {
+            (Some(t), 1) => refit::refit(t, p).map_err(at_line)?,
+            _ => [None; 3],
+        };
+        // constrained_modulus, secant_modulus, k0_incremental (COMPRESS_KEYS 0, 1, 3)
+        for (k, v) in [0, 1, 3].into_iter().zip(fitted) {
+            values[1 + k] = v;
+        }
+    }
     values.extend(
         curve::STRAINS
             .iter()
@@ -224,6 +258,10 @@ impl Ensemble {
             "replicas": replicas,
             "statistics": statistics,
             "skipped": skipped,
+            "refit": self.refit.map(|p| json!({
+                "modulus_window": p.window,
+                "modulus_from": p.from,
+            })),
         })
     }
 

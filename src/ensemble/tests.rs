@@ -41,7 +41,7 @@ fn collects_by_seed_whatever_the_folder_names() {
     write(d.path(), "b", &summary(11, 0.19, 1.0e9, 0.3), Some(CSV));
     write(d.path(), "c", &summary(12, 0.20, 2.0e9, 0.4), None);
     std::fs::create_dir(d.path().join("frames")).unwrap(); // no summary.json: not a replica
-    let e = collect(d.path()).unwrap();
+    let e = collect(d.path(), None).unwrap();
     let seeds: Vec<u64> = e.replicas.iter().map(|r| r.seed).collect();
     assert_eq!(seeds, [11, 12, 13]);
     let folders: Vec<&str> = e.replicas.iter().map(|r| r.folder.as_str()).collect();
@@ -84,7 +84,7 @@ fn falls_back_to_the_sample_porosity_and_the_top_level_keys() {
     let s = json!({ "seed": 5, "sample": { "porosity_achieved": 0.25 }, "k0": 0.45,
                     "stages": [{ "kind": "compress" }] });
     write(d.path(), "seed_0005", &s, None);
-    let e = collect(d.path()).unwrap();
+    let e = collect(d.path(), None).unwrap();
     let r = &e.replicas[0];
     assert_eq!(r.values[0], Some(0.25));
     assert_eq!(r.values[3], Some(0.45));
@@ -98,7 +98,7 @@ fn failed_runs_are_skipped_with_their_reason() {
     let mut failed = summary(2, 0.2, 1e9, 0.4);
     failed["error"] = json!("interrupted");
     write(d.path(), "seed_0002", &failed, None);
-    let e = collect(d.path()).unwrap();
+    let e = collect(d.path(), None).unwrap();
     assert_eq!(e.replicas.len(), 1);
     assert_eq!(e.skipped.len(), 1);
     assert_eq!(e.skipped[0].folder, "seed_0002");
@@ -109,13 +109,13 @@ fn failed_runs_are_skipped_with_their_reason() {
 #[test]
 fn refuses_an_empty_folder_a_folder_of_failures_and_a_seed_twice() {
     let d = tempfile::tempdir().unwrap();
-    let err = collect(d.path()).unwrap_err();
+    let err = collect(d.path(), None).unwrap_err();
     assert!(err.message.contains("holds no replica"), "{err}");
-    assert!(collect(&d.path().join("missing")).is_err());
+    assert!(collect(&d.path().join("missing"), None).is_err());
     let mut failed = summary(2, 0.2, 1e9, 0.4);
     failed["error"] = json!("stage 'load': unstable");
     write(d.path(), "x", &failed, None);
-    let err = collect(d.path()).unwrap_err();
+    let err = collect(d.path(), None).unwrap_err();
     assert!(
         err.message
             .contains("no finished replica: x (the run did not finish: stage 'load'"),
@@ -123,7 +123,7 @@ fn refuses_an_empty_folder_a_folder_of_failures_and_a_seed_twice() {
     );
     write(d.path(), "y", &summary(4, 0.2, 1e9, 0.4), None);
     write(d.path(), "z", &summary(4, 0.2, 1e9, 0.4), None);
-    let err = collect(d.path()).unwrap_err();
+    let err = collect(d.path(), None).unwrap_err();
     assert!(
         err.message.contains("seed 4 is in two folders, y and z"),
         "{err}"
@@ -139,7 +139,7 @@ fn a_malformed_curve_names_its_file_and_line() {
         &summary(1, 0.2, 1e9, 0.4),
         Some("step,time,strain,stress\n1,0,0,0\n2,1,1e-3,oops\n"),
     );
-    let err = collect(d.path()).unwrap_err();
+    let err = collect(d.path(), None).unwrap_err();
     assert_eq!(err.origin, Origin::File { line: 3, col: 1 });
     assert!(err.file.unwrap().ends_with("r/stress_strain.csv"));
     assert!(err.message.contains("stress = \"oops\""));
@@ -150,7 +150,7 @@ fn csv_and_json_carry_the_replicas_and_the_statistics() {
     let d = tempfile::tempdir().unwrap();
     write(d.path(), "seed_0002", &summary(2, 0.2, 4.0e9, 0.75), None);
     write(d.path(), "seed_0001", &summary(1, 0.2, 2.0e9, 0.25), None);
-    let e = collect(d.path()).unwrap();
+    let e = collect(d.path(), None).unwrap();
     let csv = e.to_csv();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(

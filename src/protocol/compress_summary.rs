@@ -19,14 +19,23 @@ fn vertical(r: &Row, from: ModulusFrom) -> f64 {
     }
 }
 
-/// The summary of the compress stage `c` run with the protocol `window`, `from`.
-pub fn summarize(
-    c: &Compress,
-    name: &str,
-    (window, from): (ModulusWindow, ModulusFrom),
-    previous_ended_by: Option<String>,
-) -> CompressSummary {
-    let (rows, weight) = (&c.rows[..], c.weight);
+/// What the modulus protocol reads off a compress stage's rows (`docs/theory.md` §8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProtocolFit {
+    /// The least-squares line of `from`'s stress against strain over the window.
+    pub fit: Option<modulus::Fit>,
+    /// The chord between the window's first and last rows.
+    pub secant: Option<f64>,
+    /// The least-squares slope of the lateral stress against `from`'s stress over the window.
+    pub k0_incremental: Option<f64>,
+    /// The indices of the rows in the window.
+    pub in_window: Vec<usize>,
+}
+
+/// The modulus, secant modulus and incremental K0 of `rows` under the protocol `window`,
+/// `from`: what a compress stage reports, and what `fdem ensemble` refits from a finished
+/// replica's `stress_strain.csv` under another protocol.
+pub fn fit_protocol(rows: &[Row], window: ModulusWindow, from: ModulusFrom) -> ProtocolFit {
     let curve: Vec<(f64, f64)> = rows.iter().map(|r| (r.strain, vertical(r, from))).collect();
     let fit = modulus::fit_window(&curve, window);
     let idx = modulus::window(&curve, window);
@@ -41,7 +50,29 @@ pub fn summarize(
         .iter()
         .map(|r| (vertical(r, from), r.lateral))
         .collect();
-    let k0_incremental = modulus::line(&lateral).map(|l| l.0);
+    ProtocolFit {
+        fit,
+        secant,
+        k0_incremental: modulus::line(&lateral).map(|l| l.0),
+        in_window: idx,
+    }
+}
+
+/// The summary of the compress stage `c` run with the protocol `window`, `from`.
+pub fn summarize(
+    c: &Compress,
+    name: &str,
+    (window, from): (ModulusWindow, ModulusFrom),
+    previous_ended_by: Option<String>,
+) -> CompressSummary {
+    let (rows, weight) = (&c.rows[..], c.weight);
+    let ProtocolFit {
+        fit,
+        secant,
+        k0_incremental,
+        in_window,
+    } = fit_protocol(rows, window, from);
+    let in_window: Vec<&Row> = in_window.iter().map(|&i| &rows[i]).collect();
     let mut imbalances: Vec<f64> = in_window.iter().map(|r| r.imbalance).collect();
     imbalances.sort_by(f64::total_cmp);
     let max_imbalance = imbalances.last().copied();

@@ -8,7 +8,7 @@ pub(crate) mod breakage;
 pub(crate) mod checkpoint;
 pub(crate) mod checks;
 pub(crate) mod compress;
-mod compress_summary;
+pub(crate) mod compress_summary;
 pub(crate) mod dynamic;
 pub(crate) mod modulus;
 pub(crate) mod progress;
