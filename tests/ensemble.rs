@@ -205,8 +205,10 @@ fn refits(d: &Dir, a: &Path) {
         assert_eq!(o.status.code(), Some(2), "{flag} {value}");
         assert!(stderr(&o).contains(flag), "{}", stderr(&o));
     }
-    for f in ["same.json", "same.csv", "bottom.json", "bottom.csv"] {
-        std::fs::remove_file(a.join(f)).unwrap();
+    for stem in ["same", "bottom"] {
+        for ext in [".json", ".csv", "_curve.csv", ".png"] {
+            std::fs::remove_file(a.join(format!("{stem}{ext}"))).unwrap();
+        }
     }
 }
 

@@ -58,13 +58,26 @@ pub fn ensemble(args: &EnsembleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Writes `NAME.json` and `NAME.csv` into `dir`, each atomically.
+/// Writes `NAME.json`, `NAME.csv`, `NAME_curve.csv` (the mean curve and its band) and
+/// `NAME.png` (the curves, the mean and the band) into `dir`, each atomically.
 pub(super) fn write(dir: &Path, name: &str, e: &Ensemble) -> Result<(), RunError> {
     let mut json = serde_json::to_string_pretty(&e.to_json())
         .map_err(|err| RunError::Other(format!("cannot encode {name}.json: {err}")))?;
     json.push('\n');
     atomic::write(&dir.join(format!("{name}.json")), json.as_bytes())?;
-    atomic::write(&dir.join(format!("{name}.csv")), e.to_csv().as_bytes())
+    atomic::write(&dir.join(format!("{name}.csv")), e.to_csv().as_bytes())?;
+    let band = ensemble::band::band(&e.replicas);
+    atomic::write(
+        &dir.join(format!("{name}_curve.csv")),
+        ensemble::band::to_csv(&band).as_bytes(),
+    )?;
+    let curves: Vec<&[(f64, f64)]> = e.replicas.iter().map(|r| &r.curve[..]).collect();
+    let drawn: Vec<(f64, f64, f64)> = band
+        .iter()
+        .filter_map(|(x, s)| Some((*x, s.mean?, s.se.unwrap_or(0.0))))
+        .collect();
+    let title = format!("{} replicas: mean ± SE of the stress", e.replicas.len());
+    crate::io::plot::band_png(&dir.join(format!("{name}.png")), &title, &curves, &drawn)
 }
 
 /// The replicas found and one line per quantity: mean, sd, se and n.
@@ -101,8 +114,10 @@ pub(super) fn print(dir: &Path, name: &str, e: &Ensemble) {
         );
     }
     println!(
-        "wrote {} and {}",
+        "wrote {}, {}, {} and {}",
         dir.join(format!("{name}.json")).display(),
-        dir.join(format!("{name}.csv")).display()
+        dir.join(format!("{name}.csv")).display(),
+        dir.join(format!("{name}_curve.csv")).display(),
+        dir.join(format!("{name}.png")).display()
     );
 }

@@ -5,6 +5,7 @@
 //! give the texts of `ensemble.json` and `ensemble.csv` with each quantity's [`Stat`].
 //! Nothing here writes a file. See `docs/replicas.md`.
 
+pub mod band;
 pub mod curve;
 pub mod refit;
 pub mod stats;
@@ -45,6 +46,8 @@ pub struct Replica {
     pub folder: String,
     /// One value per entry of [`quantities`]; `None` where the replica lacks it.
     pub values: Vec<Option<f64>>,
+    /// The (strain, top platen stress) rows of its `stress_strain.csv`; empty without one.
+    pub curve: Vec<(f64, f64)>,
 }
 
 /// A subfolder with a `summary.json` that is not a finished replica, and why.
@@ -213,6 +216,7 @@ fn read_replica(
         seed,
         folder: name.to_string(),
         values,
+        curve: points,
     }))
 }
 

@@ -1,4 +1,5 @@
-//! `stress_strain.png`: the stress–strain curve of a compress stage with its fitted modulus line.
+//! `stress_strain.png`: the stress–strain curve of a compress stage with its fitted modulus line;
+//! and an ensemble's curves with their mean and band ([`band_png`]).
 //!
 //! Drawn with `plotters` into an in-memory RGB buffer, with a bundled font (DejaVu Sans, see
 //! `assets/DejaVu-LICENSE`) so that no system font library is needed, encoded as PNG in memory
@@ -167,6 +168,94 @@ fn render(
     Ok(rgb)
 }
 
+/// `NAME.png` of an ensemble: every replica's curve thin and grey, the mean curve over the
+/// replicas in blue and the band mean ± SE shaded around it; strain as %, stress in MPa.
+/// `band` holds (strain, mean, se) in SI units (se 0 where undefined). 900×600 px, written
+/// whole; with nothing drawable, an empty frame with the title.
+pub fn band_png(
+    path: &Path,
+    title: &str,
+    replicas: &[&[(f64, f64)]],
+    band: &[(f64, f64, f64)],
+) -> Result<(), RunError> {
+    register_font();
+    let curves: Vec<Vec<(f64, f64)>> = replicas.iter().map(|c| plot_points(c)).collect();
+    let mean = plot_points(&band.iter().map(|b| (b.0, b.1)).collect::<Vec<_>>());
+    let hi = plot_points(&band.iter().map(|b| (b.0, b.1 + b.2)).collect::<Vec<_>>());
+    let lo = plot_points(&band.iter().map(|b| (b.0, b.1 - b.2)).collect::<Vec<_>>());
+    let all = || curves.iter().flatten().chain(&hi).chain(&lo);
+    let xr = axis_range(all().map(|p| p.0), (0.0, 1.0));
+    let yr = axis_range(all().map(|p| p.1), (0.0, 1.0));
+    let (xr, yr) = (
+        (xr.0.min(0.0), xr.1.max(0.0)),
+        (yr.0.min(0.0), yr.1.max(0.0)),
+    );
+    let mut rgb = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
+    {
+        let plot = |e| other("plot", e);
+        let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 24))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(plot)?;
+        chart
+            .configure_mesh()
+            .x_desc("Axial strain (%)")
+            .y_desc("Axial stress, top platen (MPa)")
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(plot)?;
+        let grey = RGBColor(170, 170, 170);
+        let shade = RGBColor(150, 180, 240);
+        if hi.len() == lo.len() && !hi.is_empty() {
+            let outline: Vec<(f64, f64)> = hi.iter().chain(lo.iter().rev()).copied().collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    outline,
+                    shade.mix(0.6).filled(),
+                )))
+                .map_err(plot)?
+                .label("mean ± SE")
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled())
+                });
+        }
+        for (i, c) in curves.into_iter().enumerate() {
+            let s = chart
+                .draw_series(LineSeries::new(c, grey.stroke_width(1)))
+                .map_err(plot)?;
+            if i == 0 {
+                s.label("replicas")
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey));
+            }
+        }
+        if !mean.is_empty() {
+            chart
+                .draw_series(LineSeries::new(mean, BLUE.stroke_width(2)))
+                .map_err(plot)?
+                .label("mean")
+                .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .label_font(("sans-serif", 16))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(plot)?;
+        }
+        root.present().map_err(plot)?;
+    }
+    let png = encode_png(&rgb, WIDTH, HEIGHT)?;
+    crate::io::atomic::write(path, &png)
+}
+
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, RunError> {
     let mut out = Vec::new();
     {
@@ -241,6 +330,29 @@ mod tests {
             stress_strain_png(&p, "empty", &curve, fit).unwrap();
             assert_eq!(decoded_size(&p), (WIDTH, HEIGHT), "case {i}");
         }
+    }
+
+    #[test]
+    fn renders_an_ensemble_band() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (
+            toe_curve(),
+            toe_curve()
+                .iter()
+                .map(|p| (p.0, 1.2 * p.1))
+                .collect::<Vec<_>>(),
+        );
+        let band: Vec<(f64, f64, f64)> = a
+            .iter()
+            .zip(&b)
+            .map(|(p, q)| (p.0, 0.5 * (p.1 + q.1), 0.1 * p.1))
+            .collect();
+        let p = d.path().join("ensemble.png");
+        band_png(&p, "2 replicas", &[&a, &b], &band).unwrap();
+        assert_eq!(decoded_size(&p), (WIDTH, HEIGHT));
+        let q = d.path().join("empty.png");
+        band_png(&q, "none", &[], &[]).unwrap();
+        assert_eq!(decoded_size(&q), (WIDTH, HEIGHT));
     }
 
     #[test]
