@@ -27,36 +27,6 @@ pub(super) fn biaxial(
     s: &RawStage,
     bodies: &[String],
 ) -> R<StageKind> {
-    let foreign = [
-        (
-            "inflation_steps",
-            s.inflation_steps.is_some(),
-            "settle stages",
-        ),
-        (
-            "until_max_overlap",
-            s.until_max_overlap.is_some(),
-            "settle stages",
-        ),
-        (
-            "until_kinetic_ratio",
-            s.until_kinetic_ratio.is_some(),
-            "relax stages",
-        ),
-        ("duration", s.duration.is_some(), "dynamic stages"),
-        (
-            "modulus_window",
-            s.modulus_window.is_some(),
-            "compress stages",
-        ),
-        ("modulus_from", s.modulus_from.is_some(), "compress stages"),
-    ];
-    if let Some((key, _, kinds)) = foreign.iter().find(|f| f.1) {
-        return Err(c.err(
-            &k(key),
-            format!("{key} is not a key of a biaxial stage (it belongs to {kinds})"),
-        ));
-    }
     require_walls(c, &k("kind"), "biaxial", bodies)?;
     Ok(StageKind::Biaxial {
         confining_stress: c.positive(

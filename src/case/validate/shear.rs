@@ -48,51 +48,6 @@ pub(super) fn shear(
     bodies: &[String],
     shear_box: &ShearBox,
 ) -> R<StageKind> {
-    let foreign = [
-        (
-            "inflation_steps",
-            s.inflation_steps.is_some(),
-            "settle stages",
-        ),
-        (
-            "until_max_overlap",
-            s.until_max_overlap.is_some(),
-            "settle stages",
-        ),
-        (
-            "until_kinetic_ratio",
-            s.until_kinetic_ratio.is_some(),
-            "relax stages",
-        ),
-        (
-            "until_force_ratio",
-            s.until_force_ratio.is_some(),
-            "relax stages",
-        ),
-        ("duration", s.duration.is_some(), "dynamic stages"),
-        (
-            "platen_velocity",
-            s.platen_velocity.is_some(),
-            "compress and biaxial stages",
-        ),
-        (
-            "until_strain",
-            s.until_strain.is_some(),
-            "compress and biaxial stages",
-        ),
-        (
-            "modulus_window",
-            s.modulus_window.is_some(),
-            "compress stages",
-        ),
-        ("modulus_from", s.modulus_from.is_some(), "compress stages"),
-    ];
-    if let Some((key, _, kinds)) = foreign.iter().find(|f| f.1) {
-        return Err(c.err(
-            &k(key),
-            format!("{key} is not a key of a shear stage (it belongs to {kinds})"),
-        ));
-    }
     let missing: Vec<&str> = SHEAR_BOX
         .iter()
         .copied()

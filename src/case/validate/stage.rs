@@ -108,53 +108,7 @@ fn stage_kind(
     shear_box: &super::shear::ShearBox,
 ) -> R<StageKind> {
     let k = |f: &str| keys.k(f);
-    // keys that only some kinds take
-    let only = |present: bool, key: &str, kinds: &str| -> R<()> {
-        if present {
-            Err(c.err(
-                &k(key),
-                format!("{key} is not a key of a {kind_word} stage (it belongs to {kinds})"),
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    // the first compress-only key present, if any
-    let compress_key = [
-        ("platen_velocity", s.platen_velocity.is_some()),
-        ("until_strain", s.until_strain.is_some()),
-        ("modulus_window", s.modulus_window.is_some()),
-        ("modulus_from", s.modulus_from.is_some()),
-    ]
-    .into_iter()
-    .find(|k| k.1)
-    .map_or("platen_velocity", |k| k.0);
-    let has_compress_key = s.platen_velocity.is_some()
-        || s.until_strain.is_some()
-        || s.modulus_window.is_some()
-        || s.modulus_from.is_some();
-    if kind_word != "relax" {
-        only(s.seating_stress.is_some(), "seating_stress", "relax stages")?;
-    }
-    if kind_word != "biaxial" {
-        only(
-            s.confining_stress.is_some(),
-            "confining_stress",
-            "biaxial stages",
-        )?;
-    }
-    if kind_word != "shear" {
-        let shear_key = [
-            ("normal_stress", s.normal_stress.is_some()),
-            ("shear_velocity", s.shear_velocity.is_some()),
-            ("until_displacement", s.until_displacement.is_some()),
-        ]
-        .into_iter()
-        .find(|k| k.1);
-        if let Some((key, _)) = shear_key {
-            only(true, key, "shear stages")?;
-        }
-    }
+    refuse_other_kinds_keys(c, &k, kind_word, s)?;
     if matches!(kind_word, "compress" | "biaxial") {
         shear_box.refuse_in(c, &k("kind"), kind_word)?;
     }
@@ -162,10 +116,6 @@ fn stage_kind(
         "biaxial" => super::servo::biaxial(c, &k, s, bodies),
         "shear" => super::shear::shear(c, &k, s, bodies, shear_box),
         "settle" => {
-            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
-            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
-            only(has_compress_key, compress_key, "compress stages")?;
-            only(s.duration.is_some(), "duration", "dynamic stages")?;
             Ok(StageKind::Settle {
                 until_max_overlap: c.range(
                     &k("until_max_overlap"),
@@ -179,10 +129,6 @@ fn stage_kind(
             })
         }
         "relax" => {
-            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
-            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
-            only(has_compress_key, compress_key, "compress stages")?;
-            only(s.duration.is_some(), "duration", "dynamic stages")?;
             Ok(StageKind::Relax {
                 until_kinetic_ratio: c.range(
                     &k("until_kinetic_ratio"),
@@ -198,19 +144,9 @@ fn stage_kind(
             })
         }
         "compress" => {
-            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
-            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
-            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
-            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
-            only(s.duration.is_some(), "duration", "dynamic stages")?;
             compress_kind(c, keys, s, bodies)
         }
         "dynamic" => {
-            only(s.inflation_steps.is_some(), "inflation_steps", "settle stages")?;
-            only(s.until_max_overlap.is_some(), "until_max_overlap", "settle stages")?;
-            only(s.until_kinetic_ratio.is_some(), "until_kinetic_ratio", "relax stages")?;
-            only(s.until_force_ratio.is_some(), "until_force_ratio", "relax stages")?;
-            only(has_compress_key, compress_key, "compress stages")?;
             let duration = match s.duration {
                 Some(d) => Some(c.positive(&k("duration"), d, "duration (s)")?),
                 None => None,
@@ -221,6 +157,74 @@ fn stage_kind(
             Ok(StageKind::Dynamic { duration })
         }
         other => Err(c.err(&k("kind"), format!("unknown stage kind \"{other}\"; allowed: \"settle\", \"relax\", \"compress\", \"dynamic\", \"biaxial\", \"shear\""))),
+    }
+}
+
+/// The stage keys that only some kinds take, with those kinds: one table for every kind, so
+/// that a key can never be accepted silently by a kind that ignores it (`docs/case-format.md`,
+/// the stage keys).
+const KIND_KEYS: [(&str, &[&str]); 14] = [
+    ("inflation_steps", &["settle"]),
+    ("until_max_overlap", &["settle"]),
+    ("until_kinetic_ratio", &["relax"]),
+    ("until_force_ratio", &["relax"]),
+    ("seating_stress", &["relax"]),
+    ("platen_velocity", &["compress", "biaxial"]),
+    ("until_strain", &["compress", "biaxial"]),
+    ("modulus_window", &["compress"]),
+    ("modulus_from", &["compress"]),
+    ("confining_stress", &["biaxial"]),
+    ("normal_stress", &["shear"]),
+    ("shear_velocity", &["shear"]),
+    ("until_displacement", &["shear"]),
+    ("duration", &["dynamic"]),
+];
+
+/// Whether the stage gives the key `key` of [`KIND_KEYS`].
+fn given(s: &RawStage, key: &str) -> bool {
+    match key {
+        "inflation_steps" => s.inflation_steps.is_some(),
+        "until_max_overlap" => s.until_max_overlap.is_some(),
+        "until_kinetic_ratio" => s.until_kinetic_ratio.is_some(),
+        "until_force_ratio" => s.until_force_ratio.is_some(),
+        "seating_stress" => s.seating_stress.is_some(),
+        "platen_velocity" => s.platen_velocity.is_some(),
+        "until_strain" => s.until_strain.is_some(),
+        "modulus_window" => s.modulus_window.is_some(),
+        "modulus_from" => s.modulus_from.is_some(),
+        "confining_stress" => s.confining_stress.is_some(),
+        "normal_stress" => s.normal_stress.is_some(),
+        "shear_velocity" => s.shear_velocity.is_some(),
+        "until_displacement" => s.until_displacement.is_some(),
+        "duration" => s.duration.is_some(),
+        other => unreachable!("{other} is not in KIND_KEYS"),
+    }
+}
+
+/// Refuses the first key of [`KIND_KEYS`] (in table order) that the stage gives and its kind
+/// does not take, naming the kinds that take it. An unknown kind is left to the caller.
+fn refuse_other_kinds_keys(
+    c: &Check,
+    k: &dyn Fn(&str) -> String,
+    kind: &str,
+    s: &RawStage,
+) -> R<()> {
+    const KINDS: [&str; 6] = ["settle", "relax", "compress", "dynamic", "biaxial", "shear"];
+    if !KINDS.contains(&kind) {
+        return Ok(());
+    }
+    match KIND_KEYS
+        .iter()
+        .find(|(key, kinds)| !kinds.contains(&kind) && given(s, key))
+    {
+        Some((key, kinds)) => Err(c.err(
+            &k(key),
+            format!(
+                "{key} is not a key of a {kind} stage (it belongs to {} stages)",
+                kinds.join(" and ")
+            ),
+        )),
+        None => Ok(()),
     }
 }
 
@@ -409,4 +413,53 @@ pub(super) fn until_strain(c: &Check, key: &str, s: &RawStage) -> R<f64> {
         false,
         "until_strain",
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The tiny case with its stages replaced by one stage of `kind` giving `extra`.
+    fn with_stage(kind: &str, extra: &str) -> Result<crate::case::Case, String> {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/tiny_granular.toml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let head = &text[..text.find("[[stage]]").expect("the tiny case has stages")];
+        let tail = text.find("[output]").map_or("", |i| &text[i..]);
+        let stage = format!("[[stage]]\nname = \"s\"\nkind = \"{kind}\"\n{extra}\n");
+        crate::case::from_text("tiny.toml", &format!("{head}{stage}{tail}"))
+            .map_err(|e| e.to_string())
+    }
+
+    /// A value of the type each key takes.
+    fn value(key: &str) -> &'static str {
+        match key {
+            "inflation_steps" => "100",
+            "modulus_window" => "\"auto\"",
+            "modulus_from" => "\"top\"",
+            _ => "0.01",
+        }
+    }
+
+    /// Every kind refuses every kind-specific key it does not take (naming the key, the kind
+    /// and the kinds that take it), and never refuses one it takes as another kind's.
+    #[test]
+    fn each_kind_refuses_the_keys_of_the_others() {
+        for kind in ["settle", "relax", "compress", "dynamic", "biaxial", "shear"] {
+            for (key, kinds) in KIND_KEYS {
+                let r = with_stage(kind, &format!("{key} = {}", value(key)));
+                let msg = r.err().unwrap_or_default();
+                let refused = msg.contains("is not a key of a");
+                if kinds.contains(&kind) {
+                    assert!(!refused, "{kind} refuses its own {key}: {msg}");
+                } else {
+                    let want = format!(
+                        "{key} is not a key of a {kind} stage (it belongs to {} stages)",
+                        kinds.join(" and ")
+                    );
+                    assert!(msg.contains(&want), "{kind} with {key}: {msg}");
+                    assert!(msg.contains(&format!("stage.s.{key}")), "{msg}");
+                }
+            }
+        }
+    }
 }
