@@ -92,7 +92,13 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
                 platen_velocity,
                 until_strain,
                 ..
-            } => ((until_strain * height / platen_velocity) / dt).ceil() as u64,
+            } => (((until_strain * height / platen_velocity) / dt).ceil() as u64).min(st.max_steps),
+            // the loading phase (consolidation comes on top)
+            StageKind::Biaxial {
+                platen_velocity,
+                until_strain,
+                ..
+            } => (((until_strain * height / platen_velocity) / dt).ceil() as u64).min(st.max_steps),
             StageKind::Dynamic { duration: Some(d) } => ((d / dt).ceil() as u64).min(st.max_steps),
             // the shearing phase (consolidation comes on top)
             StageKind::Shear {
@@ -104,8 +110,9 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         };
         let secs = steps as f64 * tris as f64 / ASSUMED_TRIANGLE_STEPS_PER_SECOND;
         let bound = matches!(st.kind, StageKind::Settle { .. } | StageKind::Relax { .. });
+        let consolidation = matches!(st.kind, StageKind::Biaxial { .. } | StageKind::Shear { .. });
         println!(
-            "stage {} ({}): time step {dt:.3e} s{}{}, {} {} steps, {:.3e} s simulated, about {} on one core",
+            "stage {} ({}): time step {dt:.3e} s{}{}, {} {} steps{}, {:.3e} s simulated, about {} on one core",
             st.name,
             st.kind.word(),
             inertia_note(st.mass_scaling, selective),
@@ -116,6 +123,11 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             },
             if bound { "at most" } else { "about" },
             steps,
+            if consolidation {
+                " after consolidation"
+            } else {
+                ""
+            },
             steps as f64 * dt,
             human(secs)
         );
