@@ -82,10 +82,22 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             first.element, first.contact
         );
     }
+    print_stages(&case, &mut solver, height)?;
+    println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// One line per stage: its time step, mass scaling, step count (bounded or estimated), the
+/// simulated time and the run time at [`ASSUMED_TRIANGLE_STEPS_PER_SECOND`].
+fn print_stages(
+    case: &case::Case,
+    solver: &mut crate::solver::Solver,
+    height: f64,
+) -> Result<(), Failure> {
     for st in &case.stages {
-        solver.set_motion(stage::stage_motion(&solver, st));
+        solver.set_motion(stage::stage_motion(solver, st));
         let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
-        let dt = stage::time_step(&case, &solver, st)?;
+        let dt = stage::time_step(case, solver, st)?;
         let tris = solver.derived.active_tris.len();
         let steps = match st.kind {
             StageKind::Compress {
@@ -132,7 +144,6 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             human(secs)
         );
     }
-    println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
     Ok(())
 }
 

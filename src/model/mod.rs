@@ -181,25 +181,7 @@ impl Model {
                 m.tri_body.push(bi as u32);
                 m.tri_mat.push(b.material as u16);
             }
-            // the split mesh keeps each triangle's corner order, so the edges are the same
-            let edges = b.mesh.boundary_edges();
-            for &(ti, k) in &edges {
-                m.surface_edges[(t0 + ti) as usize] |= 1 << k;
-            }
-            let mut on_outline = vec![false; b.mesh.nodes.len()];
-            for &(ti, k) in &edges {
-                let tri = b.mesh.tris[ti as usize];
-                on_outline[tri[k as usize] as usize] = true;
-                on_outline[tri[(k as usize + 1) % 3] as usize] = true;
-            }
-            for (ti, tri) in b.mesh.tris.iter().enumerate() {
-                let t = t0 as usize + ti;
-                let mask = m.surface_edges[t];
-                // nodes on this triangle's own boundary edges (bit k: nodes k and k + 1)
-                let own = |j: usize| mask & (1 << j) != 0 || mask & (1 << ((j + 2) % 3)) != 0;
-                m.apex_on_outline[t] =
-                    mask != 0 && (0..3).any(|j| !own(j) && on_outline[tri[j] as usize]);
-            }
+            m.mark_surface(t0, &b.mesh);
             if let (Some(fr), Some(sp)) = (fracture.as_mut(), &splits[bi]) {
                 fr.add_body(bi as u32, n0, t0, sp);
             }
@@ -222,6 +204,31 @@ impl Model {
         }
         m.fracture = fracture;
         m
+    }
+
+    /// Marks the boundary edges of a body's mesh (its triangles from `t0` on) in
+    /// `surface_edges`, and in `apex_on_outline` the surface triangles with a node on the outline
+    /// that is not on their own boundary edges. The split mesh of a breakable body keeps each
+    /// triangle's corner order, so its edges are those of the unsplit `mesh`.
+    fn mark_surface(&mut self, t0: u32, mesh: &crate::mesh::TriMesh) {
+        let edges = mesh.boundary_edges();
+        for &(ti, k) in &edges {
+            self.surface_edges[(t0 + ti) as usize] |= 1 << k;
+        }
+        let mut on_outline = vec![false; mesh.nodes.len()];
+        for &(ti, k) in &edges {
+            let tri = mesh.tris[ti as usize];
+            on_outline[tri[k as usize] as usize] = true;
+            on_outline[tri[(k as usize + 1) % 3] as usize] = true;
+        }
+        for (ti, tri) in mesh.tris.iter().enumerate() {
+            let t = t0 as usize + ti;
+            let mask = self.surface_edges[t];
+            // nodes on this triangle's own boundary edges (bit k: nodes k and k + 1)
+            let own = |j: usize| mask & (1 << j) != 0 || mask & (1 << ((j + 2) % 3)) != 0;
+            self.apex_on_outline[t] =
+                mask != 0 && (0..3).any(|j| !own(j) && on_outline[tri[j] as usize]);
+        }
     }
 
     /// Number of joints (0 without `[fracture]`).
