@@ -117,11 +117,10 @@ fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {
 
 /// `seating_stress` (docs/validation/equilibrium.md): the relax stage seats the top platen and
 /// drives it by servo towards that stress instead of lifting it clear. On the tiny case it
-/// relaxes to the force criterion with the platen carrying a stress of the target's order (more
-/// than half of 0.2 MPa; the servo's lag against the packing's locked-in stress leaves it off the
-/// target: 0.24 MPa measured), the servo entry and the wall-stress summary agreeing, and the
-/// walls in balance with the weight. Lifted clear, the same packing leaves the platen below half
-/// the target (38 kPa measured: the released top reaches it) and no servo acts.
+/// relaxes to the force criterion, which then needs the platen within 5 % of 0.2 MPa, the servo
+/// entry and the wall-stress summary agreeing, and the walls in balance with the weight. Lifted
+/// clear, the same packing leaves the platen below half the target (38 kPa measured: the
+/// released top reaches it) and no servo acts.
 #[test]
 fn seating_stress_seats_the_platen_while_the_sample_relaxes() {
     let d = Dir::new();
@@ -136,7 +135,10 @@ fn seating_stress_seats_the_platen_while_the_sample_relaxes() {
     let held = servo["held_stress"].as_f64().unwrap();
     let top = st["top_stress"].as_f64().unwrap();
     assert!((top - held).abs() < 1e-9 * target, "top {top} Pa: {st}");
-    assert!(top > 0.5 * target, "seated platen stress {top} Pa: {st}");
+    assert!(
+        (top - target).abs() <= 0.05 * target,
+        "seated platen stress {top} Pa: {st}"
+    );
     let lifted = tiny_relax(&d, "lifted", &[]);
     assert!(lifted.get("servo").is_none(), "{lifted}");
     let free = lifted["top_stress"].as_f64().unwrap();

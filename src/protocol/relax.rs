@@ -10,9 +10,9 @@
 //! With `seating_stress` the platen is not lifted: it is lowered onto the sample's highest point
 //! and driven by servo (`Motion::Servo`, `docs/theory.md` §9) towards that stress while the
 //! sample relaxes, so that the upper part relaxes against a seated platen instead of unloading
-//! to its own weight. The servo lags the packing's locked-in stress: the stress it ends at is in
-//! the summary's `servo` entry, not guaranteed to equal the target
-//! (`docs/validation/equilibrium.md`).
+//! to its own weight; the force criterion then also needs the platen's stress within
+//! [`SEATING_TOLERANCE`] of the target (the stress it ends at is in the summary's `servo`
+//! entry; `docs/validation/equilibrium.md`).
 
 use super::checks;
 use super::compress::START_IMBALANCE_BOUND;
@@ -30,6 +30,9 @@ use serde::{Deserialize, Serialize};
 const RELAX_WINDOW: u64 = 100;
 /// Steps between two debug lines with the unbalanced-force ratio (`fdem -vv`).
 const FORCE_LOG_EVERY: u64 = 5000;
+/// With `seating_stress` σ_s, the force criterion also needs the seated platen's stress within
+/// this share of σ_s.
+pub const SEATING_TOLERANCE: f64 = 0.05;
 /// The criterion is not looked at before this many steps.
 const MIN_STEPS: u64 = 1000;
 
@@ -101,7 +104,7 @@ impl Protocol for Relax {
         let StageKind::Relax {
             until_kinetic_ratio,
             until_force_ratio,
-            ..
+            seating_stress,
         } = cx.stage.kind
         else {
             unreachable!("a relax state belongs to a relax stage")
@@ -124,14 +127,19 @@ impl Protocol for Relax {
             let r = checks::force_ratio(s, set.gravity);
             log::debug!("relax: step {}, unbalanced-force ratio {r:?}", c.steps);
         }
-        // the force criterion: R below the tolerance and the walls in balance with the weight
-        // to the bound a compress stage checks at its start
+        // the force criterion: R below the tolerance, the walls in balance with the weight to
+        // the bound a compress stage checks at its start, and a seated platen at its target
         let stage = cx.stage;
         let forces_done = || {
             until_force_ratio.is_none_or(|tol| {
                 let eq = equilibrium(s, stage);
                 eq.force_ratio.is_some_and(|r| r < tol)
                     && eq.wall_imbalance.is_none_or(|w| w <= START_IMBALANCE_BOUND)
+                    && seating_stress.is_none_or(|target| {
+                        eq.walls.is_some_and(|w| {
+                            (w.top_stress - target).abs() <= SEATING_TOLERANCE * target
+                        })
+                    })
             })
         };
         (kinetic_done && forces_done()).then_some("criterion")
