@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The paper's confined-compression case as replicas, read under several modulus protocols
+# (docs/validation/paper_case.md): the replicas run once, every protocol is a refit of the same
+# curves (`fdem ensemble --modulus-window --modulus-from`, docs/replicas.md §3.1), so each
+# difference between two protocols is paired by packing.
+#
+# Usage: examples/paper_protocols.sh [fdem binary] [replicas] [output folder]
+# Each replica takes about 20 minutes of both cores of a 2-core machine (docs/validation/paper_case.md);
+# an interrupted study continues where it stopped (--resume, checkpoints every 100,000 steps).
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+fdem="${1:-$here/target/release/fdem}"
+n="${2:-5}"
+out="${3:-$here/out/paper_replicas}"
+"$fdem" run "$here/configs/paper_confined_compression.toml" --replicas "$n" --output "$out" \
+  --set output.checkpoint_every=100000 --resume
+# name  window  wall
+protocols=(
+  "ensemble_paper 0.01,0.025 top"       # the paper's convention: straight part above 1 %, top platen
+  "ensemble_bottom 0.01,0.025 bottom"   # the same window read from the bottom wall
+  "ensemble_mean 0.01,0.025 mean"       # ... from the mean of top and bottom
+  "tangent_1.0_1.5 0.01,0.015 top"      # the tangent along the curve: does it stay straight?
+  "tangent_1.5_2.0 0.015,0.02 top"
+  "tangent_2.0_2.5 0.02,0.025 top"
+)
+for p in "${protocols[@]}"; do
+  read -r name window wall <<<"$p"
+  echo "== $name: window $window, from $wall"
+  "$fdem" ensemble "$out" --modulus-window "$window" --modulus-from "$wall" --name "$name"
+done
