@@ -28,3 +28,25 @@ for p in "${protocols[@]}"; do
   echo "== $name: window $window, from $wall"
   "$fdem" ensemble "$out" --modulus-window "$window" --modulus-from "$wall" --name "$name"
 done
+# Paired differences against the paper's convention, replica by replica (python3, standard
+# library only): mean ± SE of (protocol − paper) over the replicas that have both.
+python3 - "$out" "${protocols[@]}" <<'PY'
+import csv, math, sys
+out, names = sys.argv[1], [p.split()[0] for p in sys.argv[2:]]
+def moduli(name):
+    rows = csv.DictReader(open(f"{out}/{name}.csv"))
+    return {r["seed"]: float(r["constrained_modulus"]) for r in rows
+            if r["seed"] not in ("mean", "sd", "se", "n") and r["constrained_modulus"]}
+def stat(xs):
+    n = len(xs); m = sum(xs) / n
+    sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1)) if n > 1 else float("nan")
+    return m, sd / math.sqrt(n), n
+base = moduli("ensemble_paper")
+print(f"{'protocol':<18} {'modulus GPa':>18} {'minus paper GPa':>18}")
+for name in ["ensemble"] + names:
+    m = moduli(name)
+    seeds = sorted(set(m) & set(base))
+    a, se_a, n = stat([m[s] / 1e9 for s in seeds])
+    d, se_d, _ = stat([(m[s] - base[s]) / 1e9 for s in seeds])
+    print(f"{name:<18} {a:>10.3f} ± {se_a:<5.3f} {d:>+10.3f} ± {se_d:<5.3f} (n = {n})")
+PY
