@@ -6,6 +6,7 @@
 //! and written whole ([`crate::io::atomic::write`]).
 
 use crate::error::RunError;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 use std::path::Path;
@@ -92,6 +93,49 @@ fn fit_line(fit: Option<(f64, f64, f64, f64)>) -> Option<(f64, [(f64, f64); 2])>
     ok.then_some((m, ends))
 }
 
+/// The chart both plots draw on: white, a title, the strain–stress axes over `xr` × `yr` (plot
+/// units) with the y axis named `y_desc`, and a light grid.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn frame<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    (xr, yr): ((f64, f64), (f64, f64)),
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, RunError> {
+    root.fill(&WHITE).map_err(|e| other("plot", e))?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(|e| other("plot", e))?;
+    chart
+        .configure_mesh()
+        .x_desc("Axial strain (%)")
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 18))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| other("plot", e))?;
+    Ok(chart)
+}
+
+/// The legend box in the upper left.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), RunError> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| other("plot", e))
+}
+
 fn render(
     title: &str,
     curve: &[(f64, f64)],
@@ -117,27 +161,11 @@ fn render(
     let mut rgb = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| other("plot", e))?;
         let heading = match line {
             Some((m, _)) => format!("{title} — modulus {:.3} GPa", m * 1e-9),
             None => title.to_string(),
         };
-        let mut chart = ChartBuilder::on(&root)
-            .caption(heading, ("sans-serif", 24))
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(|e| other("plot", e))?;
-        chart
-            .configure_mesh()
-            .x_desc("Axial strain (%)")
-            .y_desc("Axial stress (MPa)")
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| other("plot", e))?;
+        let mut chart = frame(&root, &heading, (xr, yr), "Axial stress (MPa)")?;
         if !pts.is_empty() {
             chart
                 .draw_series(LineSeries::new(pts, BLUE.stroke_width(2)))
@@ -154,14 +182,7 @@ fn render(
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(2)));
         }
         if has_series {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font(("sans-serif", 16))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| other("plot", e))?;
+            legend(&mut chart)?;
         }
         root.present().map_err(|e| other("plot", e))?;
     }
@@ -194,23 +215,7 @@ pub fn band_png(
     {
         let plot = |e| other("plot", e);
         let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 24))
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(plot)?;
-        chart
-            .configure_mesh()
-            .x_desc("Axial strain (%)")
-            .y_desc("Axial stress, top platen (MPa)")
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 18))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(plot)?;
+        let mut chart = frame(&root, title, (xr, yr), "Axial stress, top platen (MPa)")?;
         let grey = RGBColor(170, 170, 170);
         let shade = RGBColor(150, 180, 240);
         if hi.len() == lo.len() && !hi.is_empty() {
@@ -241,14 +246,7 @@ pub fn band_png(
                 .map_err(plot)?
                 .label("mean")
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(2)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font(("sans-serif", 16))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(plot)?;
+            legend(&mut chart)?;
         }
         root.present().map_err(plot)?;
     }
