@@ -100,13 +100,13 @@ fn print_stages(
         let dt = stage::time_step(case, solver, st)?;
         let tris = solver.derived.active_tris.len();
         let steps = match st.kind {
+            // a biaxial stage's loading phase (consolidation comes on top)
             StageKind::Compress {
                 platen_velocity,
                 until_strain,
                 ..
-            } => (((until_strain * height / platen_velocity) / dt).ceil() as u64).min(st.max_steps),
-            // the loading phase (consolidation comes on top)
-            StageKind::Biaxial {
+            }
+            | StageKind::Biaxial {
                 platen_velocity,
                 until_strain,
                 ..

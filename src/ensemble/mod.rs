@@ -202,9 +202,10 @@ fn read_replica(
             (Some(t), 1) => refit::refit(t, p).map_err(at_line)?,
             _ => [None; 3],
         };
-        // constrained_modulus, secant_modulus, k0_incremental (COMPRESS_KEYS 0, 1, 3)
-        for (k, v) in [0, 1, 3].into_iter().zip(fitted) {
-            values[1 + k] = v;
+        let names = quantities();
+        for (key, v) in refit::REFITTED.into_iter().zip(fitted) {
+            let i = names.iter().position(|q| *q == key);
+            values[i.expect("every refitted quantity is a compress quantity")] = v;
         }
     }
     values.extend(

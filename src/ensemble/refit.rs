@@ -22,8 +22,11 @@ pub struct Protocol {
 /// The columns a refit reads from `stress_strain.csv`.
 const COLUMNS: [&str; 4] = ["strain", "stress", "lateral_stress", "bottom_stress"];
 
-/// `constrained_modulus`, `secant_modulus` and `k0_incremental` of a compress stage's
-/// `stress_strain.csv` text under `p`; the error is the 1-based line and what is wrong.
+/// The quantities a refit replaces, by their `summary.json` names, in [`refit`]'s order.
+pub const REFITTED: [&str; 3] = ["constrained_modulus", "secant_modulus", "k0_incremental"];
+
+/// [`REFITTED`] of a compress stage's `stress_strain.csv` text under `p`; the error is the
+/// 1-based line and what is wrong.
 pub fn refit(csv: &str, p: Protocol) -> Result<[Option<f64>; 3], (usize, String)> {
     let rows: Vec<Row> = curve::columns(csv, &COLUMNS)?
         .into_iter()

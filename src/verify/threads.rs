@@ -6,6 +6,7 @@ use super::elastic::row;
 use super::Row;
 use crate::compare::json::{ignored_field, leaves};
 use serde_json::Value;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 /// What one run of a verification case left in its output folder.
@@ -75,15 +76,10 @@ pub(super) fn run(text: &str, tag: &str, threads: usize) -> Option<Outputs> {
 
 /// The number of files that differ between two runs' folders (a file in one only counts).
 fn differing(a: &Outputs, b: &Outputs) -> usize {
-    let names = |o: &Outputs| o.files.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
-    let only = names(a).iter().filter(|n| !names(b).contains(n)).count()
-        + names(b).iter().filter(|n| !names(a).contains(n)).count();
-    let changed = a
-        .files
-        .iter()
-        .filter(|(n, x)| b.files.iter().any(|(m, y)| m == n && x != y))
-        .count();
-    only + changed
+    let map = |o: &Outputs| o.files.iter().cloned().collect::<BTreeMap<_, _>>();
+    let (a, b) = (map(a), map(b));
+    let names: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    names.into_iter().filter(|n| a.get(*n) != b.get(*n)).count()
 }
 
 /// Runs `text` on one thread and on two: the two-thread run's outputs (for the problem's own
