@@ -1,12 +1,16 @@
-//! A stability map (issue 15 item 1): short cases over the parameters users set, one parameter
-//! at a time from a base case, each classed as *ran*, *stopped* with a clear error (which one),
-//! or *failed silently* (NaN, inf or a blow-up in an output, or a panic). Writes the table to
-//! `docs/stability.md` (or the path given).
+//! A stability map (issue 15 item 1): short cases over the parameters users set, classed as
+//! *ran*, *stopped* (the step budget of this short map, or another error: which one) or *failed
+//! silently* (NaN, inf or a blow-up in an output, or a panic). Part 1 takes every value of every
+//! parameter alone from a base case, at safety 0.5, 0.9 and 1.0 (budget-stopped cells at 0.9
+//! again with 5 × the budgets); part 2 draws cells from the full product of the ranges (all
+//! parameters at once, a seeded stream). Writes the tables and the hand-written reading
+//! (`examples/stability_reading.md`) to `docs/stability.md` (or the path given).
 //!
-//! `cargo run --release --example stability_map -- [OUT.md]`
+//! `cargo run --release --example stability_map -- [OUT.md [PRODUCT_CELLS]]` (default 30)
 //!
-//! The base case: a 60 mm box of grains (d 8–12 mm, porosity 0.3), settled for at most 10,000 steps
-//! and compressed to a strain of 0.002 in at most 8,000 steps, the automatic step at safety 0.9.
+//! The base case: a 60 mm box of grains (d 8–12 mm, porosity 0.3), grown at settle's default
+//! rate, settled for at most 20,000 steps and compressed to a strain of 0.002 in at most 8,000
+//! steps, the automatic step at safety 0.9.
 
 use fdem::error::Failure;
 use std::fmt::Write as _;
@@ -23,6 +27,8 @@ struct Cell {
     damping_factor: f64,
     fracture: bool,
     safety: f64,
+    /// Multiplies the stages' step budgets (settle 20,000, compress 8,000).
+    budget: u64,
 }
 
 const BASE: Cell = Cell {
@@ -34,6 +40,7 @@ const BASE: Cell = Cell {
     damping_factor: 1.0,
     fracture: false,
     safety: 0.9,
+    budget: 1,
 };
 
 const E: f64 = 20e9;
@@ -62,9 +69,9 @@ fn case_text(c: &Cell, out: &str) -> String {
          grading = {grading}\n\
          [mesh]\nelement_size = {}\n{fracture}\
          [solver]\nsafety = {}\n\
-         [[stage]]\nname = \"settle\"\nkind = \"settle\"\ninflation_steps = 2000\nmax_steps = 10000\n\
+         [[stage]]\nname = \"settle\"\nkind = \"settle\"\nmax_steps = {}\n\
          [[stage]]\nname = \"load\"\nkind = \"compress\"\nplaten_velocity = {}\nuntil_strain = 0.002\n\
-         max_steps = 8000\nrecord_every = 100\n\
+         max_steps = {}\nrecord_every = 100\n\
          [output]\nframe_every = 0\nenergy_every = 200\n",
         4078.0 * c.damping_factor,
         c.penalty_ratio * E,
@@ -72,9 +79,16 @@ fn case_text(c: &Cell, out: &str) -> String {
         c.ellipticity,
         c.element_size,
         c.safety,
+        20_000 * c.budget,
         c.speed,
+        8_000 * c.budget,
     )
 }
+
+const RAN: &str = "ran";
+const BUDGET: &str = "stopped: budget";
+const ERROR: &str = "stopped: error";
+const SILENT: &str = "FAILED SILENTLY";
 
 /// Whether any output file holds NaN, inf or a stress beyond 1000 E (a blow-up).
 fn silent_failure(dir: &std::path::Path) -> Option<String> {
@@ -102,7 +116,9 @@ fn silent_failure(dir: &std::path::Path) -> Option<String> {
     None
 }
 
-/// Runs a cell: ("ran" | "stopped" | "FAILED SILENTLY", detail, seconds).
+/// Runs a cell: (outcome, detail, seconds). The outcomes: [`RAN`], [`BUDGET`] (stopped with the
+/// error that settle's step budget ran out before the grains reached their size: a limit of this
+/// short map, not an instability), [`ERROR`] (stopped with any other error) or [`SILENT`].
 fn run_cell(c: &Cell) -> (&'static str, String, f64) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("out");
@@ -110,7 +126,7 @@ fn run_cell(c: &Cell) -> (&'static str, String, f64) {
     let t0 = Instant::now();
     let case = match fdem::case::from_text("map.toml", &text) {
         Ok(c) => c,
-        Err(e) => return ("stopped", format!("case: {e}"), 0.0),
+        Err(e) => return (ERROR, format!("case: {e}"), 0.0),
     };
     let opts = fdem::protocol::RunOptions {
         quiet: true,
@@ -123,97 +139,214 @@ fn run_cell(c: &Cell) -> (&'static str, String, f64) {
     let secs = t0.elapsed().as_secs_f64();
     let first_line = |s: String| s.lines().next().unwrap_or("").to_string();
     match r {
-        Err(_) => ("FAILED SILENTLY", "panic".into(), secs),
-        Ok(Err(Failure::Interrupted)) => ("stopped", "interrupted".into(), secs),
-        Ok(Err(e)) => ("stopped", first_line(e.to_string()), secs),
+        Err(_) => (SILENT, "panic".into(), secs),
+        Ok(Err(Failure::Interrupted)) => (ERROR, "interrupted".into(), secs),
+        Ok(Err(e)) => {
+            let msg = first_line(e.to_string());
+            let budget = msg.contains("in max_steps =");
+            (if budget { BUDGET } else { ERROR }, msg, secs)
+        }
         Ok(Ok(())) => match silent_failure(&out) {
-            Some(why) => ("FAILED SILENTLY", why, secs),
-            None => ("ran", String::new(), secs),
+            Some(why) => (SILENT, why, secs),
+            None => (RAN, String::new(), secs),
         },
     }
 }
 
-fn cells() -> Vec<(String, Cell)> {
-    let mut v = vec![("base".to_string(), BASE)];
-    let mut add = |label: String, f: &dyn Fn(&mut Cell)| {
-        let mut c = BASE;
-        f(&mut c);
-        v.push((label, c));
-    };
-    for r in [10.0, 100.0, 1000.0] {
-        add(format!("p_n/E = {r}"), &|c| c.penalty_ratio = r);
+/// The values the map takes per parameter (the base value first): the issue's ranges.
+struct Ranges;
+
+impl Ranges {
+    const PENALTY: [f64; 4] = [1.0, 10.0, 100.0, 1000.0];
+    const ELEMENT: [f64; 4] = [0.3, 0.1, 0.2, 0.5];
+    const ELLIPTICITY: [f64; 3] = [0.5, 0.35, 0.2];
+    const GRADING: [f64; 4] = [1.5, 5.0, 10.0, 20.0];
+    const SPEED: [f64; 5] = [0.2, 0.01, 0.1, 1.0, 5.0];
+    const DAMPING: [f64; 4] = [1.0, 0.0, 3.0, 10.0];
+    const SAFETY: [f64; 3] = [0.9, 0.5, 1.0];
+}
+
+/// A label of the parameters in which `c` differs from the base.
+fn label(c: &Cell) -> String {
+    let mut parts = Vec::new();
+    if c.penalty_ratio != BASE.penalty_ratio {
+        parts.push(format!("p_n/E = {}", c.penalty_ratio));
     }
-    for h in [0.1, 0.5] {
-        add(format!("element size {h} d"), &|c| c.element_size = h);
+    if c.element_size != BASE.element_size {
+        parts.push(format!("element {} d", c.element_size));
     }
-    add("ellipticity 0.2".into(), &|c| c.ellipticity = 0.2);
-    for g in [5.0, 20.0] {
-        add(format!("grading 1:{g}"), &|c| c.grading = g);
+    if c.ellipticity != BASE.ellipticity {
+        parts.push(format!("ellipticity {}", c.ellipticity));
     }
-    for s in [0.01, 5.0] {
-        add(format!("platen {s} m/s"), &|c| c.speed = s);
+    if c.grading != BASE.grading {
+        parts.push(format!("grading 1:{}", c.grading));
     }
-    for f in [0.0, 10.0] {
-        add(format!("damping {f} x paper"), &|c| c.damping_factor = f);
+    if c.speed != BASE.speed {
+        parts.push(format!("platen {} m/s", c.speed));
     }
-    add("fracture on".into(), &|c| c.fracture = true);
-    for s in [0.5, 1.0] {
-        add(format!("safety {s}"), &|c| c.safety = s);
+    if c.damping_factor != BASE.damping_factor {
+        parts.push(format!("damping {} x", c.damping_factor));
     }
-    add("safety 1.0, p_n/E = 100".into(), &|c| {
-        c.safety = 1.0;
-        c.penalty_ratio = 100.0;
-    });
-    add("safety 1.0, damping 10 x".into(), &|c| {
-        c.safety = 1.0;
-        c.damping_factor = 10.0;
-    });
+    if c.fracture {
+        parts.push("fracture".into());
+    }
+    if parts.is_empty() {
+        parts.push("base".into());
+    }
+    parts.join(", ")
+}
+
+/// Part 1: every value of every parameter alone, from the base, at each of the three safeties
+/// (19 cells per safety).
+fn one_at_a_time() -> Vec<Cell> {
+    let mut v = Vec::new();
+    for &safety in &Ranges::SAFETY {
+        let base = Cell { safety, ..BASE };
+        v.push(base.clone());
+        let mut add = |f: &dyn Fn(&mut Cell)| {
+            let mut c = base.clone();
+            f(&mut c);
+            v.push(c);
+        };
+        for &r in &Ranges::PENALTY[1..] {
+            add(&|c| c.penalty_ratio = r);
+        }
+        for &h in &Ranges::ELEMENT[1..] {
+            add(&|c| c.element_size = h);
+        }
+        for &e in &Ranges::ELLIPTICITY[1..] {
+            add(&|c| c.ellipticity = e);
+        }
+        for &g in &Ranges::GRADING[1..] {
+            add(&|c| c.grading = g);
+        }
+        for &s in &Ranges::SPEED[1..] {
+            add(&|c| c.speed = s);
+        }
+        for &d in &Ranges::DAMPING[1..] {
+            add(&|c| c.damping_factor = d);
+        }
+        add(&|c| c.fracture = true);
+    }
     v
 }
 
-fn main() {
-    let path = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "docs/stability.md".into());
-    let mut rows = String::new();
-    let (mut ran, mut stopped, mut silent) = (0, 0, 0);
-    let all = cells();
-    for (label, c) in &all {
+/// Part 2: `n` cells drawn from the full product of the ranges (every parameter at once,
+/// uniformly from its values, safety included), from a seeded stream so that the map is the
+/// same on every run.
+fn from_the_product(n: usize) -> Vec<Cell> {
+    use rand::RngExt;
+    use rand::SeedableRng;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(15);
+    let mut pick = |vals: &[f64]| vals[rng.random_range(0..vals.len())];
+    (0..n)
+        .map(|_| Cell {
+            penalty_ratio: pick(&Ranges::PENALTY),
+            element_size: pick(&Ranges::ELEMENT),
+            ellipticity: pick(&Ranges::ELLIPTICITY),
+            grading: pick(&Ranges::GRADING),
+            speed: pick(&Ranges::SPEED),
+            damping_factor: pick(&Ranges::DAMPING),
+            fracture: pick(&[0.0, 1.0]) == 1.0,
+            safety: pick(&Ranges::SAFETY),
+            budget: 1,
+        })
+        .collect()
+}
+
+/// The cells run, with their outcomes, and the counts by outcome.
+#[derive(Default)]
+struct Table {
+    rows: String,
+    counts: std::collections::BTreeMap<&'static str, usize>,
+    seconds: f64,
+}
+
+impl Table {
+    fn run(&mut self, c: &Cell) -> &'static str {
         let (class, detail, secs) = run_cell(c);
-        match class {
-            "ran" => ran += 1,
-            "stopped" => stopped += 1,
-            _ => silent += 1,
-        }
-        println!("{label:<28} {class:<16} {secs:6.1} s  {detail}");
+        *self.counts.entry(class).or_default() += 1;
+        self.seconds += secs;
+        let label = label(c);
+        let budget = if c.budget > 1 {
+            format!(" ({}x budget)", c.budget)
+        } else {
+            String::new()
+        };
+        println!(
+            "{:<4} {label:<52} {class:<16} {secs:6.1} s  {detail}",
+            c.safety
+        );
         let _ = writeln!(
-            rows,
-            "| {label} | {class} | {} | {secs:.1} |",
+            self.rows,
+            "| {} | {label}{budget} | {class} | {} | {secs:.1} |",
+            c.safety,
             detail.replace('|', "\\|")
         );
+        class
     }
-    let mut md = String::from(
-        "# Stability map\n\n\
-         Written by `cargo run --release --example stability_map` (issue 15 item 1). Each cell is \
-         a short case (grains of 8–12 mm in a 60 mm box at porosity 0.3, settled for at most 10,000 steps \
-         and compressed to a strain of 0.002 in at most 8,000), changed from the base case in one \
-         parameter (or two, last rows). Base: p_n = E = 20 GPa (p_t = p_n / 2), element size 0.3 d, \
-         ellipticity ≥ 0.5, grading 1:1.5, platen 0.2 m/s, the paper's damping (4078 Pa·s), no \
-         fracture, automatic step at safety 0.9. A cell *ran* (no NaN, inf or value beyond 1000 E \
-         in any csv or summary.json), *stopped* with a clear error (shown), or *failed silently* \
-         (NaN, inf or a blow-up in an output without an error, or a panic). A grain leaving the \
-         box is caught by the run checks (an error) and so shows as *stopped*.\n\n",
-    );
-    let _ = writeln!(
-        md,
-        "{} cells: {ran} ran, {stopped} stopped with an error, {silent} failed silently.\n",
-        all.len()
-    );
-    md.push_str("| cell | outcome | error | wall s |\n|---|---|---|---|\n");
-    md.push_str(&rows);
-    std::fs::write(&path, md).expect("the map is written");
-    println!(
-        "{} cells: {ran} ran, {stopped} stopped, {silent} failed silently; wrote {path}",
-        all.len()
-    );
+
+    fn markdown(&self, title: &str) -> String {
+        let n: usize = self.counts.values().sum();
+        let counts: Vec<String> = [RAN, BUDGET, ERROR, SILENT]
+            .iter()
+            .map(|k| format!("{} {k}", self.counts.get(k).copied().unwrap_or(0)))
+            .collect();
+        format!(
+            "## {title}\n\n{n} cells: {}; {:.0} s of one core in all.\n\n\
+             | safety | cell | outcome | error | wall s |\n|---|---|---|---|---|\n{}\n",
+            counts.join(", "),
+            self.seconds,
+            self.rows
+        )
+    }
 }
+
+const INTRO: &str = "# Stability map\n\n\
+Written by `cargo run --release --example stability_map` (issue 15 item 1). Each cell is a short \
+case (grains of 8–12 mm in a 60 mm box at porosity 0.3, grown at settle's default rate (10,000 \
+steps from the shrunken to the full size) and settled for at most 20,000 steps, then compressed to a strain of 0.002 in at most 8,000), one thread. Base: p_n = \
+E = 20 GPa (p_t = p_n / 2), element size 0.3 d, ellipticity ≥ 0.5, grading 1:1.5, platen 0.2 m/s, \
+the paper's damping (4078 Pa·s), no fracture, the automatic step at safety 0.9. Outcomes: *ran* \
+(no NaN, inf or value beyond 1000 E in any csv or summary.json); *stopped: budget* (settle's \
+error that the grains had not reached their size in `max_steps`: a limit of this short map, the \
+steps that ran were stable); *stopped: error* (any other error, shown); *failed silently* (NaN, \
+inf or a blow-up in an output without an error, or a panic). A grain leaving the box is caught by \
+the run checks (an error), so it shows as *stopped: error*.\n\n\
+Ranges: p_n/E 1, 10, 100, 1000; element size 0.1, 0.2, 0.3, 0.5 d; ellipticity ≥ 0.5, 0.35, \
+0.2; grading 1:1.5, 1:5, 1:10, 1:20 (5 % of the mass in fines at d_max/r); platen 0.01, 0.1, \
+0.2, 1, 5 m/s; damping 0, 1, 3, 10 × the paper's; fracture off and on; safety 0.5, 0.9, 1.0.\n\n";
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let path = args.next().unwrap_or_else(|| "docs/stability.md".into());
+    let product: usize = args
+        .next()
+        .map_or(30, |n| n.parse().expect("a number of product cells"));
+    let mut alone = Table::default();
+    let mut retried = Table::default();
+    for c in one_at_a_time() {
+        if alone.run(&c) == BUDGET && c.safety == BASE.safety {
+            retried.run(&Cell { budget: 5, ..c });
+        }
+    }
+    let mut sampled = Table::default();
+    for c in from_the_product(product) {
+        sampled.run(&c);
+    }
+    let mut md = String::from(INTRO);
+    md.push_str(&alone.markdown("Each parameter alone, at each safety"));
+    md.push_str(
+        &retried
+            .markdown("The budget-stopped cells at safety 0.9 again, with 5 × the step budgets"),
+    );
+    md.push_str(&sampled.markdown(&format!(
+        "{product} cells drawn from the full product (all parameters at once, seeded)"
+    )));
+    md.push_str(READING);
+    std::fs::write(&path, md).expect("the map is written");
+    println!("wrote {path}");
+}
+
+/// The reading of the map, kept by hand below the generated tables.
+const READING: &str = include_str!("stability_reading.md");

@@ -73,13 +73,13 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             solver.model.x.len()
         );
         println!(
-            "critical time step: element {:.3e} s, contact {:.3e} s, joint {:.3e} s (all bodies free; each stage below uses its own motions)",
-            first.element, first.contact, first.joint
+            "critical time step: element {:.3e} s, contact {:.3e} s, joint {:.3e} s, all three combined {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact, first.joint, first.min()
         );
     } else {
         println!(
-            "critical time step: element {:.3e} s, contact {:.3e} s (all bodies free; each stage below uses its own motions)",
-            first.element, first.contact
+            "critical time step: element {:.3e} s, contact {:.3e} s, both combined {:.3e} s (all bodies free; each stage below uses its own motions)",
+            first.element, first.contact, first.min()
         );
     }
     print_stages(&case, &mut solver, height)?;

@@ -2,8 +2,9 @@
 //! into `OUT/ensemble.json` and `OUT/ensemble.csv` (or `--name`), and print each quantity's
 //! mean ± SE; `--modulus-window` and `--modulus-from` refit the modulus under another protocol.
 
+use crate::ensemble::paired::{self, Paired};
 use crate::ensemble::{self, refit, Ensemble, Protocol};
-use crate::error::{Failure, RunError};
+use crate::error::{CaseError, Failure, RunError};
 use crate::io::atomic;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -26,6 +27,11 @@ pub(crate) struct EnsembleArgs {
     /// Write DIR/NAME.json and DIR/NAME.csv (default: ensemble)
     #[arg(long, value_name = "NAME", default_value = NAME, value_parser = file_stem)]
     pub name: String,
+    /// Pair these replicas by seed with those of BASELINE (another ensemble folder, read under
+    /// the same protocol): write NAME_paired.csv with the differences (this minus baseline) and
+    /// their mean ± SE, and add them to NAME.json
+    #[arg(long, value_name = "BASELINE")]
+    pub paired_with: Option<PathBuf>,
     /// Print nothing but errors
     #[arg(long)]
     pub quiet: bool,
@@ -51,17 +57,46 @@ pub fn ensemble(args: &EnsembleArgs) -> Result<(), Failure> {
         from: args.modulus_from.unwrap_or_default(),
     });
     let e = ensemble::collect(&args.dir, refit)?;
-    write(&args.dir, &args.name, &e)?;
+    let paired = match &args.paired_with {
+        Some(base) => {
+            let b = ensemble::collect(base, refit)?;
+            let p = paired::pair(&e, &b).map_err(|m| CaseError {
+                file: Some(base.clone()),
+                ..CaseError::new(m)
+            })?;
+            Some((base.as_path(), p))
+        }
+        None => None,
+    };
+    let pairs = paired.as_ref().map(|(b, p)| (*b, p));
+    write(&args.dir, &args.name, &e, pairs)?;
     if !args.quiet {
         print(&args.dir, &args.name, &e);
+        if let Some((base, p)) = pairs {
+            print_paired(&args.dir, &args.name, base, p);
+        }
     }
     Ok(())
 }
 
 /// Writes `NAME.json`, `NAME.csv`, `NAME_curve.csv` (the mean curve and its band) and
-/// `NAME.png` (the curves, the mean and the band) into `dir`, each atomically.
-pub(super) fn write(dir: &Path, name: &str, e: &Ensemble) -> Result<(), RunError> {
-    let mut json = serde_json::to_string_pretty(&e.to_json())
+/// `NAME.png` (the curves, the mean and the band) into `dir`, each atomically; with `paired`
+/// (the baseline folder and the differences) also `NAME_paired.csv`, and `"paired"` in the JSON.
+pub(super) fn write(
+    dir: &Path,
+    name: &str,
+    e: &Ensemble,
+    paired: Option<(&Path, &Paired)>,
+) -> Result<(), RunError> {
+    let mut value = e.to_json();
+    if let Some((base, p)) = paired {
+        value["paired"] = p.to_json(base);
+        atomic::write(
+            &dir.join(format!("{name}_paired.csv")),
+            p.to_csv().as_bytes(),
+        )?;
+    }
+    let mut json = serde_json::to_string_pretty(&value)
         .map_err(|err| RunError::Other(format!("cannot encode {name}.json: {err}")))?;
     json.push('\n');
     atomic::write(&dir.join(format!("{name}.json")), json.as_bytes())?;
@@ -92,21 +127,7 @@ pub(super) fn print(dir: &Path, name: &str, e: &Ensemble) {
     for s in &e.skipped {
         println!("skipped {}: {}", s.folder, s.reason);
     }
-    let num = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"));
-    println!(
-        "{:<20} {:>12} {:>12} {:>12} {:>3}",
-        "quantity", "mean", "sd", "se", "n"
-    );
-    for (q, s) in &e.stats {
-        println!(
-            "{:<20} {:>12} {:>12} {:>12} {:>3}",
-            q,
-            num(s.mean),
-            num(s.sd),
-            num(s.se),
-            s.n
-        );
-    }
+    print_stats(&e.stats);
     if let Some(p) = e.refit {
         println!(
             "modulus refitted from stress_strain.csv: window {:?}, from {:?}",
@@ -120,4 +141,41 @@ pub(super) fn print(dir: &Path, name: &str, e: &Ensemble) {
         dir.join(format!("{name}_curve.csv")).display(),
         dir.join(format!("{name}.png")).display()
     );
+}
+
+/// The paired differences: one line per quantity with its mean, sd, se and n over the seeds.
+fn print_paired(dir: &Path, name: &str, base: &Path, p: &Paired) {
+    let seeds: Vec<String> = p.rows.iter().map(|r| r.0.to_string()).collect();
+    println!(
+        "paired with {} by seed ({}): this minus the baseline",
+        base.display(),
+        seeds.join(", ")
+    );
+    for (label, s) in [("here", &p.unpaired.0), ("in the baseline", &p.unpaired.1)] {
+        if !s.is_empty() {
+            let v: Vec<String> = s.iter().map(u64::to_string).collect();
+            println!("unpaired, only {label}: {}", v.join(", "));
+        }
+    }
+    print_stats(&p.stats);
+    println!("wrote {}", dir.join(format!("{name}_paired.csv")).display());
+}
+
+/// One line per quantity: mean, sd, se and n.
+fn print_stats(stats: &[(&str, ensemble::Stat)]) {
+    let num = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"));
+    println!(
+        "{:<20} {:>12} {:>12} {:>12} {:>3}",
+        "quantity", "mean", "sd", "se", "n"
+    );
+    for (q, s) in stats {
+        println!(
+            "{:<20} {:>12} {:>12} {:>12} {:>3}",
+            q,
+            num(s.mean),
+            num(s.sd),
+            num(s.se),
+            s.n
+        );
+    }
 }

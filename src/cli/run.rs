@@ -184,7 +184,7 @@ fn replicas(base: &Case, n: u64, jobs: u64, args: &CaseArgs) -> Result<(), Failu
     }
     if finished > 0 {
         let e = crate::ensemble::collect(&out, None)?;
-        super::ensemble::write(&out, super::ensemble::NAME, &e)?;
+        super::ensemble::write(&out, super::ensemble::NAME, &e, None)?;
         if !quiet {
             super::ensemble::print(&out, super::ensemble::NAME, &e);
         }

@@ -7,6 +7,7 @@
 
 pub mod band;
 pub mod curve;
+pub mod paired;
 pub mod refit;
 pub mod stats;
 
@@ -288,23 +289,29 @@ impl Ensemble {
             }
             out.push('\n');
         }
-        type Pick = fn(&Stat) -> String;
-        let rows: [(&str, Pick); 4] = [
-            ("mean", |s| num_opt(s.mean)),
-            ("sd", |s| num_opt(s.sd)),
-            ("se", |s| num_opt(s.se)),
-            ("n", |s| s.n.to_string()),
-        ];
-        for (label, pick) in rows {
-            out.push_str(label);
-            out.push(',');
-            for (_, s) in &self.stats {
-                out.push(',');
-                out.push_str(&pick(s));
-            }
-            out.push('\n');
-        }
+        push_stat_rows(&mut out, &self.stats, ",");
         out
+    }
+}
+
+/// The rows `mean`, `sd`, `se` and `n` of a CSV table, one field per quantity after `pad` (the
+/// empty fields of the columns before the quantities').
+pub(crate) fn push_stat_rows(out: &mut String, stats: &[(&str, Stat)], pad: &str) {
+    type Pick = fn(&Stat) -> String;
+    let rows: [(&str, Pick); 4] = [
+        ("mean", |s| num_opt(s.mean)),
+        ("sd", |s| num_opt(s.sd)),
+        ("se", |s| num_opt(s.se)),
+        ("n", |s| s.n.to_string()),
+    ];
+    for (label, pick) in rows {
+        out.push_str(label);
+        out.push_str(pad);
+        for (_, s) in stats {
+            out.push(',');
+            out.push_str(&pick(s));
+        }
+        out.push('\n');
     }
 }
 

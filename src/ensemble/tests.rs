@@ -194,3 +194,66 @@ fn folder_names_with_commas_are_quoted() {
     assert_eq!(csv_field("a,b"), "\"a,b\"");
     assert_eq!(csv_field("a\"b"), "\"a\"\"b\"");
 }
+
+#[test]
+fn pairs_by_seed_and_lists_the_unpaired() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    // this ensemble: seeds 1, 2, 3; the baseline: 2, 3, 4 under other folder names
+    write(a.path(), "s1", &summary(1, 0.2, 5.0e9, 0.4), None);
+    write(a.path(), "s2", &summary(2, 0.2, 7.0e9, 0.4), None);
+    write(a.path(), "s3", &summary(3, 0.2, 4.0e9, 0.5), None);
+    write(b.path(), "x", &summary(2, 0.2, 6.0e9, 0.3), None);
+    write(b.path(), "y", &summary(3, 0.2, 1.0e9, 0.3), None);
+    write(b.path(), "z", &summary(4, 0.2, 9.0e9, 0.3), None);
+    let (ea, eb) = (
+        collect(a.path(), None).unwrap(),
+        collect(b.path(), None).unwrap(),
+    );
+    let p = paired::pair(&ea, &eb).unwrap();
+    let seeds: Vec<u64> = p.rows.iter().map(|r| r.0).collect();
+    assert_eq!(seeds, [2, 3]);
+    assert_eq!(p.unpaired, (vec![1], vec![4]));
+    let q = quantities();
+    let m = q.iter().position(|x| *x == "constrained_modulus").unwrap();
+    assert_eq!(p.rows[0].1[m], Some(1.0e9));
+    assert_eq!(p.rows[1].1[m], Some(3.0e9));
+    // mean 2e9, sd √2·1e9, se 1e9: the paired differences, not the difference of the means
+    let s = p.stats[m].1;
+    close(s.mean, 2.0e9);
+    close(s.se, 1.0e9);
+    assert_eq!(s.n, 2);
+    let k = q.iter().position(|x| *x == "k0_incremental").unwrap();
+    assert_eq!(p.stats[k].1.n, 0, "absent on both sides: no difference");
+    let csv = p.to_csv();
+    assert!(
+        csv.starts_with("seed,porosity,constrained_modulus,"),
+        "{csv}"
+    );
+    assert!(csv.contains("\n2,0e0,1e9,"), "{csv}");
+    assert!(csv.contains("\nn,2,2,"), "{csv}");
+    let j = p.to_json(b.path());
+    assert_eq!(j["seeds"], json!([2, 3]));
+    assert_eq!(j["only_in_baseline"], json!([4]));
+    assert_eq!(j["statistics"]["constrained_modulus"]["mean"], json!(2.0e9));
+}
+
+#[test]
+fn pairing_without_a_common_seed_is_refused() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    write(a.path(), "s1", &summary(1, 0.2, 5.0e9, 0.4), None);
+    write(b.path(), "s2", &summary(2, 0.2, 5.0e9, 0.4), None);
+    let (ea, eb) = (
+        collect(a.path(), None).unwrap(),
+        collect(b.path(), None).unwrap(),
+    );
+    let msg = paired::pair(&ea, &eb).unwrap_err();
+    assert!(
+        msg.contains("no seed is in both") && msg.contains("this one: 1"),
+        "{msg}"
+    );
+}
+
+fn close(a: Option<f64>, b: f64) {
+    let a = a.expect("a value");
+    assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} vs {b}");
+}
