@@ -113,3 +113,21 @@ fn check_prints_counts_and_time_step() {
         "check wrote something"
     );
 }
+
+/// Without `[sample]` (explicit walls and a block) the compress estimate comes from the free
+/// bodies' height above the bottom wall: 0.0002 of the block's 0.1 m at 5 mm/s is 4 ms
+/// simulated (it printed 0 steps before).
+#[test]
+fn check_estimates_compress_without_a_sample() {
+    let d = Dir::new();
+    let case = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/block_confined.toml"),
+    )
+    .unwrap();
+    d.write("case.toml", &case);
+    let o = d.fdem(&["check", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let line = out.lines().find(|l| l.starts_with("stage load")).unwrap();
+    assert!(line.contains("4.000e-3 s simulated"), "{line}");
+}

@@ -64,7 +64,10 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         scene.nodes()
     );
     let mut solver = for_scene(&case, &scene);
-    let height = case.sample.as_ref().map_or(0.0, |s| s.height);
+    let height = case
+        .sample
+        .as_ref()
+        .map_or_else(|| free_height(&solver), |s| s.height);
     let first = timestep::critical(&solver);
     if solver.model.fracture.is_some() {
         println!(
@@ -175,5 +178,27 @@ fn human(s: f64) -> String {
         format!("{:.1} min", s / 60.0)
     } else {
         format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// Without `[sample]`: the height of the free bodies above the `bottom` wall's top (what a compress
+/// stage's platen would travel through), or their own height without a `bottom` body; 0 without
+/// free bodies.
+fn free_height(s: &crate::solver::Solver) -> f64 {
+    use crate::protocol::relax::{extent, sample_top};
+    let top = sample_top(s);
+    let low = match s.model.body_index("bottom") {
+        Some(b) => extent(s, b, 1).1,
+        None => s
+            .derived
+            .free_nodes
+            .iter()
+            .map(|&n| s.model.x[n as usize][1])
+            .fold(f64::INFINITY, f64::min),
+    };
+    if top.is_finite() && low.is_finite() && top > low {
+        top - low
+    } else {
+        0.0
     }
 }
