@@ -255,6 +255,28 @@ fn replicas_ensemble_jobs_and_resume() {
     }
     assert_same_tree(&a, &b);
 
+    // resuming with other settings would keep replicas run under the old ones: refused, exit 2,
+    // before anything runs or changes
+    let before = tree(&b);
+    let o = run(
+        &d,
+        "b",
+        &[
+            "--replicas",
+            "3",
+            "--resume",
+            "--set",
+            "contact.friction_angle=20",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("seed 11 in") && err.contains("finished under other settings"),
+        "{err}"
+    );
+    assert!(tree(&b) == before, "the refused resume changed the folder");
+
     // a replica that cannot run (a broken checkpoint to resume from): the others stand
     std::fs::remove_file(b.join("seed_0013/summary.json")).unwrap();
     std::fs::write(b.join("seed_0013/checkpoint.json"), "not a checkpoint").unwrap();

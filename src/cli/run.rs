@@ -8,7 +8,6 @@ use crate::error::{Failure, RunError};
 use crate::protocol::{self, checkpoint, RunOptions};
 use crate::solver::build::thread_pool;
 use clap::Args;
-use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -66,24 +65,45 @@ enum Start {
 }
 
 /// With `--resume`: a replica whose folder holds a summary.json of its seed without `error` is
-/// kept, one with a checkpoint resumes, any other restarts.
-fn start_of(dir: &Path, seed: u64, resume: bool) -> Start {
+/// kept, one with a checkpoint resumes, any other restarts. A finished replica whose summary
+/// records other settings (its `case_fingerprint` is not this case's) is refused: keeping it
+/// would mix two settings in one ensemble; one without a fingerprint (an older fdem) is kept
+/// with a warning.
+fn start_of(case: &Case, resume: bool, quiet: bool) -> Result<Start, Failure> {
+    let dir = &case.run.output;
     if !resume {
-        return Start::Fresh;
+        return Ok(Start::Fresh);
     }
     let summary = std::fs::read_to_string(dir.join("summary.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
     if let Some(s) = summary {
+        let seed = case.run.seed;
         if s.get("error").is_none_or(|e| e.is_null()) && s["seed"].as_u64() == Some(seed) {
-            return Start::Keep;
+            let here = checkpoint::fingerprint(case);
+            match s.get("case_fingerprint").and_then(|f| f.as_str()) {
+                Some(f) if f == here => {}
+                Some(f) => {
+                    let msg = format!(
+                        "--resume: seed {seed} in {} finished under other settings (fingerprint                          {f}, this case and its --set give {here}); keeping it would mix two                          settings in one ensemble: use another --output, or delete that folder                          to run it again",
+                        dir.display()
+                    );
+                    return Err(case.source.error("run.output", msg).into());
+                }
+                None if !quiet => eprintln!(
+                    "warning: seed {seed}: {} records no settings fingerprint (an older fdem):                      kept without checking that it ran under these settings",
+                    dir.join("summary.json").display()
+                ),
+                None => {}
+            }
+            return Ok(Start::Keep);
         }
     }
-    if dir.join(checkpoint::FILE).is_file() {
+    Ok(if dir.join(checkpoint::FILE).is_file() {
         Start::Resume
     } else {
         Start::Fresh
-    }
+    })
 }
 
 /// Threads for each of `jobs` replicas run at once out of `threads` (0 = all cores): an equal
@@ -143,7 +163,7 @@ fn replicas(base: &Case, n: u64, jobs: u64, args: &CaseArgs) -> Result<(), Failu
         case.run.seed = seed;
         case.run.output = out.join(replica_folder(seed));
         case.run.threads = threads;
-        match start_of(&case.run.output, seed, args.resume) {
+        match start_of(&case, args.resume, quiet)? {
             Start::Keep if !quiet => eprintln!("seed {seed}: finished earlier, kept"),
             Start::Keep => {}
             s => todo.push((case, s == Start::Resume)),

@@ -10,7 +10,8 @@ use serde_json::Value;
 /// ignored: the timings (every key ending in `wall_seconds` — `total_wall_seconds`,
 /// `generate_wall_seconds` — every `element_steps_per_second`, everything under
 /// `phase_seconds`), the case file's path (`case`), the version (`fdem_version`, so that a
-/// regression check spans versions) and the thread count (`threads`: results do not depend on
+/// regression check spans versions), the settings' fingerprint (`case_fingerprint`: a hash of
+/// the settings' internal form, which changes with the version) and the thread count (`threads`: results do not depend on
 /// it, and CI machines differ).
 pub fn ignored_field(path: &str) -> bool {
     let keys: Vec<&str> = path
@@ -21,7 +22,11 @@ pub fn ignored_field(path: &str) -> bool {
     leaf.ends_with("wall_seconds")
         || leaf == "element_steps_per_second"
         || keys.contains(&"phase_seconds")
-        || (keys.len() == 1 && matches!(leaf, "case" | "fdem_version" | "threads"))
+        || (keys.len() == 1
+            && matches!(
+                leaf,
+                "case" | "fdem_version" | "threads" | "case_fingerprint"
+            ))
 }
 
 /// The leaves of `v` with their paths, in key order (serde_json's maps are sorted).
@@ -118,6 +123,7 @@ mod tests {
             "case",
             "fdem_version",
             "threads",
+            "case_fingerprint",
         ] {
             assert!(ignored_field(p), "{p}");
         }

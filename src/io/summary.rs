@@ -51,6 +51,11 @@ pub struct Summary {
     pub k0_incremental: Option<Option<f64>>,
     /// Every stage's warnings, in stage order.
     pub warnings: Vec<String>,
+    /// `fdem run`: the fingerprint of every setting that shapes the results (the checkpoint's,
+    /// seed included); `fdem run --replicas --resume` keeps a finished replica only when its
+    /// fingerprint is the case's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub case_fingerprint: Option<String>,
 }
 
 /// The breakage measures of a run with `[fracture]` (`fracture` in summary.json; see
@@ -348,6 +353,7 @@ impl Summary {
             secant_modulus: None,
             k0_incremental: None,
             warnings: Vec::new(),
+            case_fingerprint: None,
         }
     }
 

@@ -92,6 +92,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     };
     let mut writer = checkpoint::Writer::new(case);
     let mut summary = Summary::head(case, &scene);
+    summary.case_fingerprint = Some(checkpoint::fingerprint(case));
     if solver.model.fracture.is_some() {
         // split breakable bodies: three nodes per triangle
         summary.nodes = solver.model.x.len();
