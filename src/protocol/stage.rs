@@ -383,7 +383,14 @@ fn drive(
         ctx.global_step += 1;
         if let Some((t, j)) = s.inverted {
             let msg = format!("inverted element (J = {j:.3e})");
-            return Err(checks::located(s, stage, msg, checks::where_tri(s, t)).into());
+            let place = format!(
+                "{}; a collision or a load faster or stiffer than the mesh takes (more damping, \
+                 slower growth or loading: inflation_steps, platen_velocity; a normal_penalty far \
+                 above E crushes elements first), or too large a step (solver.safety): see \
+                 docs/stability.md",
+                checks::where_tri(s, t)
+            );
+            return Err(checks::located(s, stage, msg, place).into());
         }
         servo::update(s, &st.common.servo, set.dt);
         let steps = st.common.steps;
