@@ -240,17 +240,11 @@ impl Ensemble {
                 let mut o = Map::new();
                 o.insert("seed".into(), json!(r.seed));
                 o.insert("folder".into(), json!(r.folder));
-                for (q, v) in names.iter().zip(&r.values) {
-                    o.insert(q.to_string(), json!(v));
-                }
+                insert_values(&mut o, &r.values);
                 Value::Object(o)
             })
             .collect();
-        let statistics: Map<String, Value> = self
-            .stats
-            .iter()
-            .map(|(q, s)| (q.to_string(), json!(s)))
-            .collect();
+        let statistics = stats_json(&self.stats);
         let skipped: Vec<Value> = self
             .skipped
             .iter()
@@ -292,6 +286,22 @@ impl Ensemble {
         push_stat_rows(&mut out, &self.stats, ",");
         out
     }
+}
+
+/// Inserts one value per entry of [`quantities`] into `o`, keyed by the quantity (`null` where
+/// absent).
+pub(crate) fn insert_values(o: &mut Map<String, Value>, values: &[Option<f64>]) {
+    for (q, v) in quantities().iter().zip(values) {
+        o.insert(q.to_string(), json!(v));
+    }
+}
+
+/// The statistics keyed by quantity, as the JSON files hold them.
+pub(crate) fn stats_json(stats: &[(&str, Stat)]) -> Map<String, Value> {
+    stats
+        .iter()
+        .map(|(q, s)| (q.to_string(), json!(s)))
+        .collect()
 }
 
 /// The rows `mean`, `sd`, `se` and `n` of a CSV table, one field per quantity after `pad` (the

@@ -8,7 +8,7 @@
 //! stiffness is common to both values and cancels, so the paired SE is usually far below the SE
 //! of either ensemble. Seeds in only one ensemble are listed and left out.
 
-use super::{num_opt, push_stat_rows, quantities, Ensemble, Stat};
+use super::{insert_values, num_opt, push_stat_rows, quantities, stats_json, Ensemble, Stat};
 use serde_json::{json, Map, Value};
 use std::path::Path;
 
@@ -75,24 +75,17 @@ impl Paired {
     /// The `"paired"` object of `NAME.json`: the baseline folder, the paired and unpaired seeds,
     /// the differences per seed and their statistics, keyed by quantity.
     pub fn to_json(&self, baseline: &Path) -> Value {
-        let names = quantities();
         let rows: Vec<Value> = self
             .rows
             .iter()
             .map(|(seed, d)| {
                 let mut o = Map::new();
                 o.insert("seed".into(), json!(seed));
-                for (q, v) in names.iter().zip(d) {
-                    o.insert(q.to_string(), json!(v));
-                }
+                insert_values(&mut o, d);
                 Value::Object(o)
             })
             .collect();
-        let stats: Map<String, Value> = self
-            .stats
-            .iter()
-            .map(|(q, s)| (q.to_string(), json!(s)))
-            .collect();
+        let stats = stats_json(&self.stats);
         json!({
             "baseline": baseline.display().to_string(),
             "difference": "this ensemble minus the baseline, seed by seed",
