@@ -14,10 +14,11 @@
 //! * `left_x`, `right_x`: the side walls' inner faces; `servo_error` = the larger side wall's
 //!   |σ − σ3|/σ3.
 
+use super::consolidation::Consolidation;
 use super::relax::{extent, sample_top};
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
 use super::{biaxial_summary, servo};
-use crate::case::defaults::{SERVO_HOLD_STEPS, SERVO_MAX_VELOCITY, SERVO_TOLERANCE};
+use crate::case::defaults::SERVO_MAX_VELOCITY;
 use crate::case::{Motion, Stage, StageKind};
 use crate::error::Failure;
 use crate::io::record::{num, Records};
@@ -90,10 +91,9 @@ impl Row {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Biaxial {
     pub walls: Box4,
-    /// Steps in a row with every wall within the tolerance (while consolidating).
-    pub held: u64,
-    /// The consolidation's length in steps, once it is over (then the test shears).
-    pub consolidated: Option<u64>,
+    /// The consolidation (`held`, `consolidated` in the checkpoint).
+    #[serde(flatten)]
+    pub consolidation: Consolidation,
     /// Inner width and height at the end of consolidation.
     pub w0: f64,
     pub h0: f64,
@@ -157,8 +157,7 @@ pub fn begin(s: &mut Solver, records: &mut Records) -> Biaxial {
     records.stress = HEADER.into();
     Biaxial {
         walls,
-        held: 0,
-        consolidated: None,
+        consolidation: Consolidation::default(),
         w0: 0.0,
         h0: 0.0,
         rows: Vec::new(),
@@ -184,16 +183,11 @@ impl Biaxial {
         else {
             unreachable!("a biaxial state belongs to a biaxial stage")
         };
-        let mut motion = s.state.motion.clone();
-        motion[self.walls.top] = Motion::Velocity([0.0, -platen_velocity]);
-        motion[self.walls.bottom] = Motion::Fixed;
-        s.set_motion(motion);
-        // the side walls keep the velocity the servo gave them for this step
-        cx.common.servo = servo::walls(s);
-        servo::update(s, &cx.common.servo, cx.common.step_dt);
+        let (top, bottom) = (self.walls.top, self.walls.bottom);
+        self.consolidation
+            .hand_over(s, cx, top, [0.0, -platen_velocity], bottom);
         let (w, h) = self.walls.size(s);
         (self.w0, self.h0) = (w, h);
-        self.consolidated = Some(cx.common.steps);
     }
 
     fn record(&mut self, s: &Solver, cx: &mut StepCx) {
@@ -248,21 +242,18 @@ impl Protocol for Biaxial {
         let StageKind::Biaxial { until_strain, .. } = cx.stage.kind else {
             unreachable!("a biaxial state belongs to a biaxial stage")
         };
-        if self.consolidated.is_none() {
+        if !self.consolidation.done() {
             let err = self.servo_error(s, &cx.common.servo, confining(cx.stage));
-            self.held = if err <= SERVO_TOLERANCE {
-                self.held + 1
-            } else {
-                0
-            };
-            if self.held >= SERVO_HOLD_STEPS {
+            if self.consolidation.hold(err) {
                 self.start_shearing(s, cx);
                 self.record(s, cx);
             }
             return None;
         }
-        let shear_steps = cx.common.steps - self.consolidated.unwrap_or(0);
-        if shear_steps.is_multiple_of(cx.stage.record_every) {
+        if self
+            .consolidation
+            .records_at(cx.common.steps, cx.stage.record_every)
+        {
             self.record(s, cx);
         }
         let (_, h) = self.walls.size(s);
@@ -270,10 +261,11 @@ impl Protocol for Biaxial {
     }
 
     fn end(&mut self, s: &mut Solver, cx: &mut StepCx) {
-        if let Some(c) = self.consolidated {
-            if !(cx.common.steps - c).is_multiple_of(cx.stage.record_every) {
-                self.record(s, cx);
-            }
+        if self
+            .consolidation
+            .owes_last_row(cx.common.steps, cx.stage.record_every)
+        {
+            self.record(s, cx);
         }
     }
 

@@ -96,7 +96,7 @@ pub fn summarize(b: &Biaxial, confining_stress: f64) -> BiaxialSummary {
     let rows = &b.rows;
     let mut out = BiaxialSummary {
         confining_stress,
-        consolidation_steps: b.consolidated,
+        consolidation_steps: b.consolidation.consolidated,
         peak_q: None,
         axial_strain_at_peak: None,
         phi_peak: None,

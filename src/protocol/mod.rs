@@ -9,6 +9,7 @@ pub(crate) mod checkpoint;
 pub(crate) mod checks;
 pub(crate) mod compress;
 pub(crate) mod compress_summary;
+pub(crate) mod consolidation;
 pub(crate) mod dynamic;
 pub(crate) mod modulus;
 pub(crate) mod progress;

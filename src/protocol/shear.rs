@@ -15,10 +15,11 @@
 //!   servo's target is rescaled every step so that it holds σ_n on L);
 //! * `normal_displacement`: the platen's rise since shearing began (positive for dilation).
 
+use super::consolidation::Consolidation;
 use super::relax::{extent, sample_top};
 use super::servo;
 use super::stage::{EndedBy, Modes, Protocol, StepCx};
-use crate::case::defaults::{SERVO_HOLD_STEPS, SERVO_MAX_VELOCITY, SERVO_TOLERANCE};
+use crate::case::defaults::SERVO_MAX_VELOCITY;
 use crate::case::{Motion, Stage, StageKind};
 use crate::error::Failure;
 use crate::io::record::{num, Records};
@@ -81,10 +82,9 @@ pub struct Shear {
     pub top: usize,
     /// The box's inner width W: the platen's width.
     pub width: f64,
-    /// Steps in a row with the platen within the tolerance (while consolidating).
-    pub held: u64,
-    /// The consolidation's length in steps, once it is over (then the test shears).
-    pub consolidated: Option<u64>,
+    /// The consolidation (`held`, `consolidated` in the checkpoint).
+    #[serde(flatten)]
+    pub consolidation: Consolidation,
     /// The lower half's left edge and the platen's underside when shearing began.
     pub x0: f64,
     pub y0: f64,
@@ -114,8 +114,7 @@ pub fn begin(s: &mut Solver, records: &mut Records) -> Shear {
         upper,
         top,
         width: x_hi - x_lo,
-        held: 0,
-        consolidated: None,
+        consolidation: Consolidation::default(),
         x0: 0.0,
         y0: 0.0,
         rows: Vec::new(),
@@ -125,9 +124,10 @@ pub fn begin(s: &mut Solver, records: &mut Records) -> Shear {
 impl Shear {
     /// The lower half's travel since shearing began (0 while consolidating).
     fn displacement(&self, s: &Solver) -> f64 {
-        match self.consolidated {
-            Some(_) => extent(s, self.lower, 0).0 - self.x0,
-            None => 0.0,
+        if self.consolidation.done() {
+            extent(s, self.lower, 0).0 - self.x0
+        } else {
+            0.0
         }
     }
 
@@ -145,16 +145,11 @@ impl Shear {
     /// the platen's servo stay.
     fn start_shearing(&mut self, s: &mut Solver, cx: &mut StepCx) {
         let (_, velocity, _) = keys(cx.stage);
-        let mut motion = s.state.motion.clone();
-        motion[self.lower] = Motion::Velocity([velocity, 0.0]);
-        motion[self.upper] = Motion::Fixed;
-        s.set_motion(motion);
-        // the platen keeps the velocity the servo gave it for this step
-        cx.common.servo = servo::walls(s);
-        servo::update(s, &cx.common.servo, cx.common.step_dt);
+        let (lower, upper) = (self.lower, self.upper);
+        self.consolidation
+            .hand_over(s, cx, lower, [velocity, 0.0], upper);
         self.x0 = extent(s, self.lower, 0).0;
         self.y0 = extent(s, self.top, 1).0;
-        self.consolidated = Some(cx.common.steps);
     }
 
     fn record(&mut self, s: &Solver, cx: &mut StepCx) {
@@ -217,31 +212,29 @@ impl Protocol for Shear {
         _set: &StepSettings,
     ) -> Option<EndedBy> {
         let (target, _, until) = keys(cx.stage);
-        if self.consolidated.is_none() {
+        if !self.consolidation.done() {
             let err = (self.sigma(s, &s.body_forces()) - target).abs() / target;
-            self.held = if err <= SERVO_TOLERANCE {
-                self.held + 1
-            } else {
-                0
-            };
-            if self.held >= SERVO_HOLD_STEPS {
+            if self.consolidation.hold(err) {
                 self.start_shearing(s, cx);
                 self.record(s, cx);
             }
             return None;
         }
-        let shear_steps = cx.common.steps - self.consolidated.unwrap_or(0);
-        if shear_steps.is_multiple_of(cx.stage.record_every) {
+        if self
+            .consolidation
+            .records_at(cx.common.steps, cx.stage.record_every)
+        {
             self.record(s, cx);
         }
         (self.displacement(s) >= until).then_some("until_displacement")
     }
 
     fn end(&mut self, s: &mut Solver, cx: &mut StepCx) {
-        if let Some(c) = self.consolidated {
-            if !(cx.common.steps - c).is_multiple_of(cx.stage.record_every) {
-                self.record(s, cx);
-            }
+        if self
+            .consolidation
+            .owes_last_row(cx.common.steps, cx.stage.record_every)
+        {
+            self.record(s, cx);
         }
     }
 

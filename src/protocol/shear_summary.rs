@@ -11,7 +11,7 @@ pub fn summarize(sh: &Shear, normal_stress: f64) -> ShearSummary {
     let rows = &sh.rows;
     let mut out = ShearSummary {
         normal_stress,
-        consolidation_steps: sh.consolidated,
+        consolidation_steps: sh.consolidation.consolidated,
         peak_stress_ratio: None,
         shear_displacement_at_peak: None,
         residual_stress_ratio: None,
