@@ -168,32 +168,36 @@ impl Ranges {
 
 /// A label of the parameters in which `c` differs from the base.
 fn label(c: &Cell) -> String {
-    let mut parts = Vec::new();
-    if c.penalty_ratio != BASE.penalty_ratio {
-        parts.push(format!("p_n/E = {}", c.penalty_ratio));
-    }
-    if c.element_size != BASE.element_size {
-        parts.push(format!("element {} d", c.element_size));
-    }
-    if c.ellipticity != BASE.ellipticity {
-        parts.push(format!("ellipticity {}", c.ellipticity));
-    }
-    if c.grading != BASE.grading {
-        parts.push(format!("grading 1:{}", c.grading));
-    }
-    if c.speed != BASE.speed {
-        parts.push(format!("platen {} m/s", c.speed));
-    }
-    if c.damping_factor != BASE.damping_factor {
-        parts.push(format!("damping {} x", c.damping_factor));
-    }
-    if c.fracture {
-        parts.push("fracture".into());
-    }
+    let b = BASE;
+    let parts: Vec<String> = [
+        (
+            c.penalty_ratio != b.penalty_ratio,
+            format!("p_n/E = {}", c.penalty_ratio),
+        ),
+        (
+            c.element_size != b.element_size,
+            format!("element {} d", c.element_size),
+        ),
+        (
+            c.ellipticity != b.ellipticity,
+            format!("ellipticity {}", c.ellipticity),
+        ),
+        (c.grading != b.grading, format!("grading 1:{}", c.grading)),
+        (c.speed != b.speed, format!("platen {} m/s", c.speed)),
+        (
+            c.damping_factor != b.damping_factor,
+            format!("damping {} x", c.damping_factor),
+        ),
+        (c.fracture, "fracture".to_string()),
+    ]
+    .into_iter()
+    .filter_map(|(differs, text)| differs.then_some(text))
+    .collect();
     if parts.is_empty() {
-        parts.push("base".into());
+        "base".into()
+    } else {
+        parts.join(", ")
     }
-    parts.join(", ")
 }
 
 /// Part 1: every value of every parameter alone, from the base, at each of the three safeties

@@ -85,13 +85,17 @@ fn start_of(case: &Case, resume: bool, quiet: bool) -> Result<Start, Failure> {
                 Some(f) if f == here => {}
                 Some(f) => {
                     let msg = format!(
-                        "--resume: seed {seed} in {} finished under other settings (fingerprint                          {f}, this case and its --set give {here}); keeping it would mix two                          settings in one ensemble: use another --output, or delete that folder                          to run it again",
+                        "--resume: seed {seed} in {} finished under other settings (fingerprint \
+                         {f}, this case and its --set give {here}); keeping it would mix two \
+                         settings in one ensemble: use another --output, or delete that folder \
+                         to run it again",
                         dir.display()
                     );
                     return Err(case.source.error("run.output", msg).into());
                 }
                 None if !quiet => eprintln!(
-                    "warning: seed {seed}: {} records no settings fingerprint (an older fdem):                      kept without checking that it ran under these settings",
+                    "warning: seed {seed}: {} records no settings fingerprint (an older fdem): \
+                     kept without checking that it ran under these settings",
                     dir.join("summary.json").display()
                 ),
                 None => {}
