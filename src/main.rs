@@ -4,6 +4,28 @@
 use clap::Parser;
 
 fn main() {
+    processor_check();
+    run();
+}
+
+/// A build for x86-64-v3 (`.cargo/config.toml`) stops on a processor without AVX2 / FMA with a
+/// message instead of an illegal instruction. Kept out of line, before anything else runs.
+#[inline(never)]
+fn processor_check() {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if !(std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"))
+    {
+        eprintln!(
+            "error: this fdem was built for x86-64-v3 (AVX2 and FMA), which this processor lacks; \
+             rebuild it with RUSTFLAGS=\"-C target-cpu=x86-64\" cargo build --release \
+             (the same results, a slower contact kernel)"
+        );
+        std::process::exit(1);
+    }
+}
+
+#[inline(never)]
+fn run() {
     // An internal error must still read as an error, not as a backtrace dump.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("fdem: internal error: {info}. Please report this with the case file.");

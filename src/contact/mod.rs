@@ -11,11 +11,14 @@
 //! Every kernel is a pure function over fixed arrays (no allocation, no panics) that **adds** its
 //! forces to the caller's accumulators. Units are per unit thickness: forces N/m, energies J/m.
 
+pub(crate) mod batch;
 pub(crate) mod broad;
 pub(crate) mod friction;
 pub(crate) mod masked;
 pub(crate) mod potential;
 
+#[cfg(test)]
+mod batch_tests;
 #[cfg(test)]
 mod masked_tests;
 #[cfg(test)]

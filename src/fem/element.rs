@@ -213,13 +213,105 @@ pub fn internal_forces_x2(
 ) -> ([[Vec2; 3]; 2], [f64; 2], [f64; 2]) {
     use wide::f64x2;
     let w = |a: f64, b: f64| f64x2::new([a, b]);
-    let node = |p: [&[Vec2; 3]; 2], n: usize, c: usize| w(p[0][n][c], p[1][n][c]);
-    let (x0, y0) = (node(x, 0, 0), node(x, 0, 1));
-    let (x1, y1) = (node(x, 1, 0), node(x, 1, 1));
-    let (x2, y2) = (node(x, 2, 0), node(x, 2, 1));
-    let xh = [x1 - x0, x2 - x0, y1 - y0, y2 - y0];
+    let node =
+        |p: [&[Vec2; 3]; 2], n: usize| [w(p[0][n][0], p[1][n][0]), w(p[0][n][1], p[1][n][1])];
     let inv = |k: usize| w(inv_x0[0][k], inv_x0[1][k]);
-    let b = [inv(0), inv(1), inv(2), inv(3)];
+    let (f, power, j) = cst_lanes(
+        [node(x, 0), node(x, 1), node(x, 2)],
+        [node(v, 0), node(v, 1), node(v, 2)],
+        [inv(0), inv(1), inv(2), inv(3)],
+        [
+            w(lame[0].mu, lame[1].mu),
+            w(lame[0].lambda, lame[1].lambda),
+            w(eta[0], eta[1]),
+        ],
+        [f64x2::splat(0.5), f64x2::splat(1.0), f64x2::splat(2.0)],
+    );
+    let lanes = |q: [f64x2; 2]| {
+        let (a, b) = (q[0].to_array(), q[1].to_array());
+        [[a[0], b[0]], [a[1], b[1]]]
+    };
+    let (g0, g1, g2) = (lanes(f[0]), lanes(f[1]), lanes(f[2]));
+    (
+        [[g0[0], g1[0], g2[0]], [g0[1], g1[1], g2[1]]],
+        power.to_array(),
+        j.to_array(),
+    )
+}
+
+/// Four elements' `internal_forces_power` at once in `f64x4` (one AVX register where the build
+/// has AVX), as [`internal_forces_x2`]: bit for bit the scalar kernel on each lane. The nodes
+/// are read straight from the node arrays `x`, `v` by the elements' node lists `tri`.
+#[inline]
+pub fn internal_forces_x4(
+    x: &[Vec2],
+    v: &[Vec2],
+    tri: [[u32; 3]; 4],
+    inv_x0: [&[f64; 4]; 4],
+    lame: [Lame; 4],
+    eta: [f64; 4],
+) -> ([[Vec2; 3]; 4], [f64; 4], [f64; 4]) {
+    use wide::f64x4;
+    let node = |p: &[Vec2], n: usize| {
+        let (a, b, c, d) = (
+            p[tri[0][n] as usize],
+            p[tri[1][n] as usize],
+            p[tri[2][n] as usize],
+            p[tri[3][n] as usize],
+        );
+        [
+            f64x4::new([a[0], b[0], c[0], d[0]]),
+            f64x4::new([a[1], b[1], c[1], d[1]]),
+        ]
+    };
+    let four = |g: &dyn Fn(usize) -> f64| f64x4::new([g(0), g(1), g(2), g(3)]);
+    let inv = |k: usize| four(&|l| inv_x0[l][k]);
+    let (f, power, j) = cst_lanes(
+        [node(x, 0), node(x, 1), node(x, 2)],
+        [node(v, 0), node(v, 1), node(v, 2)],
+        [inv(0), inv(1), inv(2), inv(3)],
+        [
+            four(&|l| lame[l].mu),
+            four(&|l| lame[l].lambda),
+            f64x4::new(eta),
+        ],
+        [f64x4::splat(0.5), f64x4::splat(1.0), f64x4::splat(2.0)],
+    );
+    let mut out = [[[0.0; 2]; 3]; 4];
+    for (n, fnode) in f.iter().enumerate() {
+        let (a, b) = (fnode[0].to_array(), fnode[1].to_array());
+        for l in 0..4 {
+            out[l][n] = [a[l], b[l]];
+        }
+    }
+    (out, power.to_array(), j.to_array())
+}
+
+/// The CST kernel on lanes of any width (`f64x2`, `f64x4`): nodes `p`, velocities `vel`, the
+/// reference inverse `b` ($\hat X^{-1}$ row by row), `mat` = $(\mu, \lambda, \eta)$ and the
+/// constants `c` = (0.5, 1, 2). The operations and their order are the scalar kernel's.
+/// Returns the nodal forces, the viscous power and $J$ per lane.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn cst_lanes<T>(
+    p: [[T; 2]; 3],
+    vel: [[T; 2]; 3],
+    b: [T; 4],
+    mat: [T; 3],
+    c: [T; 3],
+) -> ([[T; 2]; 3], T, T)
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<Output = T>
+        + std::ops::Div<Output = T>
+        + std::ops::Neg<Output = T>,
+{
+    let [[x0, y0], [x1, y1], [x2, y2]] = p;
+    let [mu, lambda, eta] = mat;
+    let [half, one, two] = c;
+    let xh = [x1 - x0, x2 - x0, y1 - y0, y2 - y0];
     // F = x̂ X̂⁻¹, J = det F
     let f = [
         xh[0] * b[0] + xh[1] * b[2],
@@ -230,13 +322,13 @@ pub fn internal_forces_x2(
     let j = f[0] * f[3] - f[1] * f[2];
     // D = sym(v̂ x̂⁻¹)
     let vh = [
-        node(v, 1, 0) - node(v, 0, 0),
-        node(v, 2, 0) - node(v, 0, 0),
-        node(v, 1, 1) - node(v, 0, 1),
-        node(v, 2, 1) - node(v, 0, 1),
+        vel[1][0] - vel[0][0],
+        vel[2][0] - vel[0][0],
+        vel[1][1] - vel[0][1],
+        vel[2][1] - vel[0][1],
     ];
     let det_xh = xh[0] * xh[3] - xh[1] * xh[2];
-    let r = f64x2::splat(1.0) / det_xh;
+    let r = one / det_xh;
     let xinv = [xh[3] * r, -xh[1] * r, -xh[2] * r, xh[0] * r];
     let l = [
         vh[0] * xinv[0] + vh[1] * xinv[2],
@@ -244,23 +336,18 @@ pub fn internal_forces_x2(
         vh[2] * xinv[0] + vh[3] * xinv[2],
         vh[2] * xinv[1] + vh[3] * xinv[3],
     ];
-    let half = f64x2::splat(0.5);
-    let one = f64x2::splat(1.0);
     let d = [l[0], l[3], half * (l[1] + l[2])];
     // Cauchy stress
     let bxx = f[0] * f[0] + f[1] * f[1];
     let byy = f[2] * f[2] + f[3] * f[3];
     let bxy = f[0] * f[2] + f[1] * f[3];
-    let mu = w(lame[0].mu, lame[1].mu);
-    let lambda = w(lame[0].lambda, lame[1].lambda);
-    let eta = w(eta[0], eta[1]);
     let mj = mu / j;
     let vol = half * lambda * (j - one / j);
     let sxx = mj * (bxx - one) + vol + eta * d[0];
     let syy = mj * (byy - one) + vol + eta * d[1];
     let sxy = mj * bxy + eta * d[2];
     let area = half * det_xh;
-    let power = area * eta * (d[0] * d[0] + d[1] * d[1] + f64x2::splat(2.0) * d[2] * d[2]);
+    let power = area * eta * (d[0] * d[0] + d[1] * d[1] + two * d[2] * d[2]);
     // nodal forces ½σn
     let n0 = [y2 - y1, x1 - x2];
     let n1 = [y0 - y2, x2 - x0];
@@ -273,16 +360,7 @@ pub fn internal_forces_x2(
         half * (sxy * n1[0] + syy * n1[1]),
     ];
     let f2 = [-(f0[0] + f1[0]), -(f0[1] + f1[1])];
-    let lanes = |q: [f64x2; 2]| {
-        let (a, b) = (q[0].to_array(), q[1].to_array());
-        [[a[0], b[0]], [a[1], b[1]]]
-    };
-    let (g0, g1, g2) = (lanes(f0), lanes(f1), lanes(f2));
-    (
-        [[g0[0], g1[0], g2[0]], [g0[1], g1[1], g2[1]]],
-        power.to_array(),
-        j.to_array(),
-    )
+    ([f0, f1, f2], power, j)
 }
 
 /// Whether $J$ passes the check of [`internal_forces`] (positive and finite).
@@ -621,11 +699,11 @@ mod tests {
         assert!(reference(&flat).is_none());
     }
 
-    /// The two-lane kernel is the scalar kernel bit for bit in each lane, for random distorted
-    /// elements with random velocities and materials, and flags the same elements as inverted
-    /// (flipped, flat, NaN) with the same J.
+    /// The two- and four-lane kernels are the scalar kernel bit for bit in each lane, for random
+    /// distorted elements with random velocities and materials, and flag the same elements as
+    /// inverted (flipped, flat, NaN) with the same J.
     #[test]
-    fn two_lane_kernel_is_the_scalar_kernel_bit_for_bit() {
+    fn lane_kernels_are_the_scalar_kernel_bit_for_bit() {
         let mut r = Mix(11);
         let mut rnd = |lo: f64, hi: f64| lo + (hi - lo) * r.next();
         let mut cases = Vec::new();
@@ -678,5 +756,41 @@ mod tests {
         }
         // the 8 flipped and 8 NaN elements at least (the nearly flat ones may round either way)
         assert!(inverted >= 16, "{inverted}");
+        // four lanes, nodes read from node arrays: the two-lane results of the same elements
+        let xs: Vec<Vec2> = cases.iter().flat_map(|c| c.0).collect();
+        let vs: Vec<Vec2> = cases.iter().flat_map(|c| c.1).collect();
+        let bits = |f: &[Vec2; 3]| f.map(|n| n.map(f64::to_bits));
+        for (i, q) in cases.chunks_exact(4).enumerate() {
+            let tri = [0, 1, 2, 3].map(|l| {
+                let b = 3 * (4 * i + l) as u32;
+                [b, b + 1, b + 2]
+            });
+            let (f, p, j) = internal_forces_x4(
+                &xs,
+                &vs,
+                tri,
+                [&q[0].2, &q[1].2, &q[2].2, &q[3].2],
+                [q[0].3, q[1].3, q[2].3, q[3].3],
+                [q[0].4, q[1].4, q[2].4, q[3].4],
+            );
+            for h in 0..2 {
+                let (a, b) = (&q[2 * h], &q[2 * h + 1]);
+                let two = internal_forces_x2(
+                    [&a.0, &b.0],
+                    [&a.1, &b.1],
+                    [&a.2, &b.2],
+                    [a.3, b.3],
+                    [a.4, b.4],
+                );
+                for k in 0..2 {
+                    let l = 2 * h + k;
+                    assert_eq!(j[l].to_bits(), two.2[k].to_bits());
+                    if jacobian_ok(j[l]) {
+                        assert_eq!(bits(&f[l]), bits(&two.0[k]));
+                        assert_eq!(p[l].to_bits(), two.1[k].to_bits());
+                    }
+                }
+            }
+        }
     }
 }

@@ -21,6 +21,7 @@
 pub mod build;
 pub(crate) mod energy;
 pub(crate) mod inertia;
+pub(crate) mod pairs;
 pub(crate) mod state;
 pub(crate) mod step;
 pub mod timestep;
@@ -102,8 +103,13 @@ pub struct Solver {
     pub last_energy: Option<(f64, energy::EnergyRow)>,
     /// First inverted element of the last step, if any.
     pub inverted: Option<(u32, f64)>,
-    /// The last step's result of each candidate pair (forces and what the kernel saw).
+    /// The last step's result of each candidate pair (forces and what the kernel saw). Cleared
+    /// by each detection: a pair that is not `near` keeps the separated pair's result written
+    /// then, and the step does not write it again.
     pub(crate) pair_out: Vec<step::PairResult>,
+    /// Run the plain contact kernel four pairs at a time (default [`pairs::LANES`]); the same
+    /// bits either way (a test switches it).
+    pub(crate) lanes: bool,
     pub(crate) scratch: state::Scratch,
 }
 
@@ -175,6 +181,7 @@ impl Solver {
             last_energy: None,
             inverted: None,
             pair_out: Vec::new(),
+            lanes: pairs::LANES,
             scratch: state::Scratch::default(),
         };
         s.model.refresh_fracture();

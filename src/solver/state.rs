@@ -174,7 +174,7 @@ pub struct Derived {
 pub(crate) struct Scratch {
     pub(crate) elem_f: Vec<[Vec2; 3]>,
     pub(crate) elem_p: Vec<f64>,
-    pub(crate) pair_chunks: Vec<super::step::PairChunk>,
+    pub(crate) pair_chunks: Vec<super::pairs::PairChunk>,
     pub(crate) joint_f: Vec<[Vec2; 4]>,
 }
 

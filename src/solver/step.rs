@@ -20,9 +20,10 @@
 //! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
 //! = pair kernel + adding its forces, integration = the node update.
 
+use super::pairs::PairChunk;
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
-use crate::contact::{self as potential, PairOutcome};
+use crate::contact::PairOutcome;
 use crate::fem::element;
 use crate::geom::Vec2;
 use rayon::prelude::*;
@@ -31,7 +32,7 @@ use std::time::{Duration, Instant};
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
 const ELEM_CHUNK: usize = 512;
 const PAIR_CHUNK: usize = 256;
-const NODE_CHUNK: usize = 512;
+pub(super) const NODE_CHUNK: usize = 512;
 const JOINT_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
@@ -40,23 +41,6 @@ pub struct PairResult {
     pub fa: [Vec2; 3],
     pub fb: [Vec2; 3],
     pub out: PairOutcome,
-}
-
-/// What one chunk of pairs hands to the node pass and to the serial sums: the nodal forces of
-/// its touching pairs grouped by node chunk (a stable counting sort, so pair order and a-before-b
-/// order survive within each group), their dissipation in pair order, and the deepest overlap.
-/// Aligned to two cache lines: neighbouring chunks are filled by different threads.
-#[derive(Debug, Clone, Default)]
-#[repr(align(128))]
-pub(crate) struct PairChunk {
-    /// Forces on the nodes of node chunk `c`: `forces[starts[c]..starts[c + 1]]`.
-    starts: Vec<u32>,
-    forces: Vec<(u32, Vec2)>,
-    unsorted: Vec<(u32, Vec2)>,
-    cursor: Vec<u32>,
-    dissipated: Vec<f64>,
-    depth: f64,
-    deepest: Option<(u32, u32)>,
 }
 
 #[inline]
@@ -152,6 +136,7 @@ impl Solver {
         let m = &self.model;
         let track = s.track_energy;
         let eta_f = self.viscosity_factor();
+        let lanes = self.lanes;
         let (active, elem_f, elem_p) = (
             &self.derived.active_tris,
             &mut self.scratch.elem_f,
@@ -165,7 +150,7 @@ impl Solver {
                 .with_max_len(1)
                 .map(|((ts, fs), ps)| {
                     let t0 = Instant::now();
-                    let first = element_chunk(m, track, ts, fs, ps, eta_f);
+                    let first = element_chunk(m, track, lanes, ts, fs, ps, eta_f);
                     (first, t0.elapsed())
                 })
                 .collect()
@@ -177,9 +162,15 @@ impl Solver {
             law.mu = 0.0;
             wall_law.mu = 0.0;
         }
-        let (kin, tri_body) = (&self.derived.kinematic, &m.tri_body);
-        let surface = s.modes.surface_potential;
-        let dt = s.dt;
+        let pass = super::pairs::PairPass {
+            m,
+            kinematic: &self.derived.kinematic,
+            law: &law,
+            wall_law: &wall_law,
+            surface: s.modes.surface_potential,
+            dt: s.dt,
+            lanes: self.lanes,
+        };
         let (pairs, pair_out, chunks) = (
             &mut self.state.pairs,
             &mut self.pair_out,
@@ -193,19 +184,7 @@ impl Solver {
                 .with_max_len(1)
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
-                    for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                        if !p.near {
-                            // what the kernel gives a separated pair (its slips are already 0)
-                            *o = PairResult::default();
-                            continue;
-                        }
-                        // pairs with a wall (any kinematic body) take the wall friction
-                        let wall = kin[tri_body[p.a as usize] as usize]
-                            || kin[tri_body[p.b as usize] as usize];
-                        let l = if wall { &wall_law } else { &law };
-                        pair_kernel(m, l, surface, dt, p, o);
-                    }
-                    pc.collect(m, ps, outs, node_chunks);
+                    pass.run(ps, outs, pc, node_chunks);
                     t0.elapsed()
                 })
                 .sum()
@@ -333,6 +312,8 @@ impl Solver {
             pairs.push(Pair { a, b, slip, near });
         }
         self.state.pairs = pairs;
+        // the step writes only the near pairs' results (see `pair_out`)
+        self.pair_out.clear();
         self.state.travel = 0.0;
         self.state.detections += 1;
     }
@@ -438,12 +419,14 @@ impl Solver {
 /// materials' viscosity × `eta_f` (see [`crate::solver::Solver::viscosity_factor`]); the first
 /// inverted element, if any (its forces are zero).
 ///
-/// Two elements at a time ([`element::internal_forces_x2`], bit for bit the scalar kernel per
-/// lane), an odd last one by the scalar kernel.
+/// With `lanes` four elements at a time ([`element::internal_forces_x4`]), the rest (or all,
+/// without) two at a time ([`element::internal_forces_x2`]), an odd last one by the scalar
+/// kernel; every lane is bit for bit the scalar kernel.
 #[inline]
 fn element_chunk(
     m: &crate::model::Model,
     track: bool,
+    lanes: bool,
     ts: &[u32],
     fs: &mut [[Vec2; 3]],
     ps: &mut [f64],
@@ -455,6 +438,47 @@ fn element_chunk(
             first = Some((t as u32, j));
         }
     };
+    // four at a time where the build has AVX ([`super::pairs::LANES`]), the rest two at a time
+    let split = if lanes { ts.len() / 4 * 4 } else { 0 };
+    let (ts4, ts) = ts.split_at(split);
+    let (fs4, fs) = fs.split_at_mut(split);
+    let (ps4, ps) = ps.split_at_mut(split);
+    for ((t, f), p) in ts4
+        .chunks_exact(4)
+        .zip(fs4.chunks_exact_mut(4))
+        .zip(ps4.chunks_exact_mut(4))
+    {
+        let e = [t[0] as usize, t[1] as usize, t[2] as usize, t[3] as usize];
+        let mat = |k: usize| &m.materials[m.tri_mat[e[k]] as usize];
+        let (g, pw, j) = element::internal_forces_x4(
+            &m.x,
+            &m.v,
+            [m.tri[e[0]], m.tri[e[1]], m.tri[e[2]], m.tri[e[3]]],
+            [
+                &m.inv_x0[e[0]],
+                &m.inv_x0[e[1]],
+                &m.inv_x0[e[2]],
+                &m.inv_x0[e[3]],
+            ],
+            [mat(0).lame, mat(1).lame, mat(2).lame, mat(3).lame],
+            [
+                mat(0).eta * eta_f,
+                mat(1).eta * eta_f,
+                mat(2).eta * eta_f,
+                mat(3).eta * eta_f,
+            ],
+        );
+        for k in 0..4 {
+            if element::jacobian_ok(j[k]) {
+                f[k] = g[k];
+                p[k] = if track { pw[k] } else { 0.0 };
+            } else {
+                f[k] = [[0.0; 2]; 3];
+                p[k] = 0.0;
+                note(e[k], j[k]);
+            }
+        }
+    }
     let mut t2 = ts.chunks_exact(2);
     let mut f2 = fs.chunks_exact_mut(2);
     let mut p2 = ps.chunks_exact_mut(2);
@@ -512,100 +536,6 @@ fn element_chunk(
         }
     }
     first
-}
-
-/// The contact kernel of one pair (updates its friction history), written into its slot `r` in
-/// place (a returned `PairResult` cost a `memcpy` call per candidate pair).
-#[inline]
-fn pair_kernel(
-    m: &crate::model::Model,
-    law: &crate::contact::ContactLaw,
-    surface: bool,
-    dt: f64,
-    p: &mut Pair,
-    r: &mut PairResult,
-) {
-    let (a, b) = (p.a as usize, p.b as usize);
-    r.fa = [[0.0; 2]; 3];
-    r.fb = [[0.0; 2]; 3];
-    r.out = if surface {
-        potential::pair_forces_masked(
-            &m.tri_x(a),
-            m.potential_mask(a),
-            &m.tri_v(a),
-            &m.tri_x(b),
-            m.potential_mask(b),
-            &m.tri_v(b),
-            law,
-            dt,
-            &mut p.slip,
-            &mut r.fa,
-            &mut r.fb,
-        )
-    } else {
-        potential::pair_forces(
-            &m.tri_x(a),
-            &m.tri_v(a),
-            &m.tri_x(b),
-            &m.tri_v(b),
-            law,
-            dt,
-            &mut p.slip,
-            &mut r.fa,
-            &mut r.fb,
-        )
-    };
-}
-
-impl PairChunk {
-    /// Groups the nodal forces of the chunk's touching pairs by node chunk, in the order of the
-    /// serial scatter (pair by pair; node k of a, then node k of b); records their dissipation and
-    /// the deepest overlap (the first of equal depths).
-    fn collect(
-        &mut self,
-        m: &crate::model::Model,
-        ps: &[Pair],
-        outs: &[PairResult],
-        node_chunks: usize,
-    ) {
-        self.unsorted.clear();
-        self.dissipated.clear();
-        self.depth = 0.0;
-        self.deepest = None;
-        for (p, r) in ps.iter().zip(outs) {
-            if !r.out.touching {
-                continue;
-            }
-            let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
-            for k in 0..3 {
-                self.unsorted.push((na[k], r.fa[k]));
-                self.unsorted.push((nb[k], r.fb[k]));
-            }
-            self.dissipated.push(r.out.dissipated);
-            if r.out.depth > self.depth {
-                self.depth = r.out.depth;
-                self.deepest = Some((p.a, p.b));
-            }
-        }
-        // stable counting sort by node chunk
-        self.starts.clear();
-        self.starts.resize(node_chunks + 1, 0);
-        for &(n, _) in &self.unsorted {
-            self.starts[n as usize / NODE_CHUNK + 1] += 1;
-        }
-        for c in 0..node_chunks {
-            self.starts[c + 1] += self.starts[c];
-        }
-        self.forces.clear();
-        self.forces.resize(self.unsorted.len(), (0, [0.0; 2]));
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.starts[..node_chunks]);
-        for &(n, g) in &self.unsorted {
-            let c = n as usize / NODE_CHUNK;
-            self.forces[self.cursor[c] as usize] = (n, g);
-            self.cursor[c] += 1;
-        }
-    }
 }
 
 /// Central difference update of one node chunk (nodes `base..`); per chunk sums of

@@ -17,12 +17,18 @@ const SCENE: &str = "[materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson =
 /// Runs the scene; with `all_near`, every detection is made before the step and all its pairs
 /// are handed to the kernel. Returns the solver and the skipped and touching pair-steps.
 fn run(all_near: bool) -> (Solver, usize, usize) {
+    run_with(all_near, crate::solver::pairs::LANES)
+}
+
+/// [`run`], the plain kernel four pairs at a time or not (`lanes`).
+fn run_with(all_near: bool, lanes: bool) -> (Solver, usize, usize) {
     let case = case::from_text("t.toml", SCENE).unwrap();
     let scene = crate::scene::build(&case).unwrap();
     let mut s = Solver::new(
         Model::from_scene(&case, &scene),
         crate::solver::build::contact_law(&case),
     );
+    s.lanes = lanes;
     for (i, b) in s.model.bodies.clone().iter().enumerate() {
         let v = [[0.4, -1.5], [-0.4, -2.0], [0.2, -2.5], [0.0, 0.0]][i];
         for n in b.nodes.clone() {
@@ -67,19 +73,34 @@ fn skipping_separated_pairs_changes_no_bit() {
     );
     assert_eq!(touching, touching_b);
     assert_eq!(a.state.detections, b.state.detections);
-    let bits = |s: &Solver| -> Vec<u64> {
-        let m = &s.model;
-        m.x.iter()
-            .chain(&m.v)
-            .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
-            .chain([
-                s.state.ledger.work.to_bits(),
-                s.state.ledger.dissipated.to_bits(),
-            ])
-            .chain(s.state.pairs.iter().flat_map(|p| p.slip.map(f64::to_bits)))
-            .collect()
-    };
-    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(state_bits(&a), state_bits(&b));
     let energy = |s: &Solver| s.last_energy.map(|(_, e)| e.contact.to_bits());
     assert_eq!(energy(&a), energy(&b));
+}
+
+/// The plain kernel four pairs at a time (contact/batch.rs) and one pair at a time give the
+/// same run, bit for bit: positions, velocities, energy ledger, slips, measured contact energy.
+#[test]
+fn four_pairs_at_a_time_change_no_bit() {
+    let (a, _, touching) = run_with(false, true);
+    let (b, _, touching_b) = run_with(false, false);
+    assert!(touching > 200, "{touching} touching pair-steps");
+    assert_eq!(touching, touching_b);
+    assert_eq!(state_bits(&a), state_bits(&b));
+    let energy = |s: &Solver| s.last_energy.map(|(_, e)| e.contact.to_bits());
+    assert_eq!(energy(&a), energy(&b));
+}
+
+/// Every bit of the state a run ends in: positions, velocities, energy ledger, slips.
+fn state_bits(s: &Solver) -> Vec<u64> {
+    let m = &s.model;
+    m.x.iter()
+        .chain(&m.v)
+        .flat_map(|p| [p[0].to_bits(), p[1].to_bits()])
+        .chain([
+            s.state.ledger.work.to_bits(),
+            s.state.ledger.dissipated.to_bits(),
+        ])
+        .chain(s.state.pairs.iter().flat_map(|p| p.slip.map(f64::to_bits)))
+        .collect()
 }
