@@ -7,25 +7,20 @@
 //! computes for its pair, so the results do not depend on how pairs fall into lanes. The
 //! surface-aware potential (settle) keeps the scalar kernel.
 
-use super::step::{PairResult, NODE_CHUNK};
+use super::step::PairResult;
 use super::Pair;
 use crate::contact::{self as potential, batch, ContactLaw, PairOutcome};
 use crate::geom::Vec2;
 use crate::model::Model;
 use wide::f64x4 as L;
 
-/// What one chunk of pairs hands to the node pass and to the serial sums: the nodal forces of
-/// its touching pairs grouped by node chunk (a stable counting sort, so pair order and a-before-b
-/// order survive within each group), their dissipation in pair order, and the deepest overlap.
-/// Aligned to two cache lines: neighbouring chunks are filled by different threads.
+/// What one chunk of pairs hands to the serial sums: the dissipation of its touching pairs in
+/// pair order and the deepest overlap. (Their nodal forces stay in the pairs' result slots; the
+/// node pass gathers them through `Scratch::contact_ptr`.) Aligned to two cache lines:
+/// neighbouring chunks are filled by different threads.
 #[derive(Debug, Clone, Default)]
 #[repr(align(128))]
 pub(crate) struct PairChunk {
-    /// Forces on the nodes of node chunk `c`: `forces[starts[c]..starts[c + 1]]`.
-    pub(super) starts: Vec<u32>,
-    pub(super) forces: Vec<(u32, Vec2)>,
-    unsorted: Vec<(u32, Vec2)>,
-    cursor: Vec<u32>,
     pub(super) dissipated: Vec<f64>,
     pub(super) depth: f64,
     pub(super) deepest: Option<(u32, u32)>,
@@ -66,28 +61,21 @@ impl PairPass<'_> {
     }
 
     /// The contact kernel of every pair of a chunk, results in `outs` (same order), slips
-    /// updated in `ps`, the touching pairs' nodal forces grouped in `pc`. Pairs not `near` are
+    /// updated in `ps`, the touching pairs' dissipation and overlap in `pc`. Pairs not `near` are
     /// not touched: their slot holds the separated pair's result since the detection (see
     /// `Solver::pair_out`).
-    pub(crate) fn run(
-        &self,
-        ps: &mut [Pair],
-        outs: &mut [PairResult],
-        pc: &mut PairChunk,
-        node_chunks: usize,
-    ) {
+    pub(crate) fn run(&self, ps: &mut [Pair], outs: &mut [PairResult], pc: &mut PairChunk) {
         pc.begin();
         if self.surface || !self.lanes {
             for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
                 if p.near {
                     self.scalar(p, o);
-                    pc.push(self.m, p, &o.fa, &o.fb, &o.out);
+                    pc.push(p, &o.out);
                 }
             }
         } else {
             self.four_at_a_time(ps, outs, pc);
         }
-        pc.sort(node_chunks);
     }
 
     /// The batched path of [`PairPass::run`] (module docs).
@@ -137,7 +125,7 @@ impl PairPass<'_> {
             for (l, &i) in idx.iter().enumerate().take(g.len()) {
                 let s = &r.slip;
                 ps[i].slip = [s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l]];
-                pc.push(m, &ps[i], &r.fa[l], &r.fb[l], &r.out[l]);
+                pc.push(&ps[i], &r.out[l]);
                 outs[i] = PairResult {
                     fa: r.fa[l],
                     fb: r.fb[l],
@@ -219,23 +207,16 @@ impl PairPass<'_> {
 impl PairChunk {
     /// Clears what the chunk handed on last step.
     fn begin(&mut self) {
-        self.unsorted.clear();
         self.dissipated.clear();
         self.depth = 0.0;
         self.deepest = None;
     }
 
-    /// Records pair `p`'s nodal forces (node k of a, then node k of b, as the serial scatter
-    /// adds them), its dissipation and its overlap, when it touches; pairs come in pair order.
+    /// Records pair `p`'s dissipation and overlap when it touches; pairs come in pair order.
     #[inline]
-    fn push(&mut self, m: &Model, p: &Pair, fa: &[Vec2; 3], fb: &[Vec2; 3], out: &PairOutcome) {
+    fn push(&mut self, p: &Pair, out: &PairOutcome) {
         if !out.touching {
             return;
-        }
-        let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
-        for k in 0..3 {
-            self.unsorted.push((na[k], fa[k]));
-            self.unsorted.push((nb[k], fb[k]));
         }
         self.dissipated.push(out.dissipated);
         if out.depth > self.depth {
@@ -243,27 +224,48 @@ impl PairChunk {
             self.deepest = Some((p.a, p.b));
         }
     }
+}
 
-    /// Groups the recorded forces by node chunk (a stable counting sort: pair order and
-    /// a-before-b order survive within each group).
-    fn sort(&mut self, node_chunks: usize) {
-        // stable counting sort by node chunk
-        self.starts.clear();
-        self.starts.resize(node_chunks + 1, 0);
-        for &(n, _) in &self.unsorted {
-            self.starts[n as usize / NODE_CHUNK + 1] += 1;
-        }
-        for c in 0..node_chunks {
-            self.starts[c + 1] += self.starts[c];
-        }
-        self.forces.clear();
-        self.forces.resize(self.unsorted.len(), (0, [0.0; 2]));
-        self.cursor.clear();
-        self.cursor.extend_from_slice(&self.starts[..node_chunks]);
-        for &(n, g) in &self.unsorted {
-            let c = n as usize / NODE_CHUNK;
-            self.forces[self.cursor[c] as usize] = (n, g);
-            self.cursor[c] += 1;
+/// Builds the node → contact-slot lists (`Scratch::contact_ptr`, `contact_items`) of the near
+/// pairs, in pair order and, within a pair, in the order of the serial scatter (node k of a,
+/// then node k of b): the order in which the node pass adds the forces.
+pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items: &mut Vec<u32>) {
+    let slots = |p: &Pair| {
+        let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
+        [na[0], nb[0], na[1], nb[1], na[2], nb[2]]
+    };
+    ptr.clear();
+    ptr.resize(m.x.len() + 1, 0);
+    for p in pairs.iter().filter(|p| p.near) {
+        for n in slots(p) {
+            ptr[n as usize + 1] += 1;
         }
     }
+    for n in 0..m.x.len() {
+        ptr[n + 1] += ptr[n];
+    }
+    items.clear();
+    items.resize(ptr[m.x.len()] as usize, 0);
+    let mut cursor = ptr[..m.x.len()].to_vec();
+    for (i, p) in pairs.iter().enumerate().filter(|(_, p)| p.near) {
+        for (s, n) in slots(p).into_iter().enumerate() {
+            // slot s = 2k + b: node k of triangle a (b = 0) or b (b = 1)
+            items[cursor[n as usize] as usize] = (6 * i + s) as u32;
+            cursor[n as usize] += 1;
+        }
+    }
+}
+
+/// The force of contact slot `item` (see [`contact_lists`]) when its pair touches.
+#[inline]
+pub(crate) fn slot_force(outs: &[PairResult], item: u32) -> Option<Vec2> {
+    let r = &outs[item as usize / 6];
+    let s = item as usize % 6;
+    r.out.touching.then(|| {
+        if s.is_multiple_of(2) {
+            r.fa[s / 2]
+        } else {
+            r.fb[s / 2]
+        }
+    })
 }

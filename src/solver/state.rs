@@ -176,6 +176,12 @@ pub(crate) struct Scratch {
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_chunks: Vec<super::pairs::PairChunk>,
     pub(crate) joint_f: Vec<[Vec2; 4]>,
+    /// Node → contact-force slots of the near candidate pairs (CSR, item `6p + 2k + b`: node
+    /// `k` of pair `p`'s triangle a (`b` = 0) or b (`b` = 1)), in pair order; rebuilt by the
+    /// first step after a detection (`contact_stale`).
+    pub(crate) contact_ptr: Vec<u32>,
+    pub(crate) contact_items: Vec<u32>,
+    pub(crate) contact_fresh: bool,
 }
 
 /// `f64` with +∞ written as JSON `null` and read back as +∞ (JSON has no infinity; serde_json

@@ -2,10 +2,11 @@
 //!
 //! 1. **forces** — the CST kernel of every active triangle and the contact kernel of every
 //!    candidate pair, in one parallel region (`rayon::join` of the two chunked loops, so that
-//!    the few pair chunks fill the gaps of the element chunks). Every item writes its own slot;
-//!    each pair chunk also groups the nodal forces of its touching pairs by node chunk.
+//!    the few pair chunks fill the gaps of the element chunks; the pairs in `pairs.rs`). Every
+//!    item writes its own slot.
 //! 2. **nodes** — per node chunk: the element forces are gathered (CSR, active-element order),
-//!    the contact forces added in pair order, and the node is integrated.
+//!    the touching pairs' forces from their slots (CSR of the near pairs, pair order), and the
+//!    node is integrated.
 //!
 //! Two fork-joins per step (plus those of a detection) and no serial scatter. Each node's force
 //! is summed in exactly the order of the serial loops (element forces by ascending element, then
@@ -32,7 +33,7 @@ use std::time::{Duration, Instant};
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
 const ELEM_CHUNK: usize = 512;
 const PAIR_CHUNK: usize = 256;
-pub(super) const NODE_CHUNK: usize = 512;
+const NODE_CHUNK: usize = 512;
 const JOINT_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
@@ -128,7 +129,16 @@ impl Solver {
         self.scratch.elem_p.resize(n, 0.0);
         self.pair_out
             .resize(self.state.pairs.len(), PairResult::default());
-        let node_chunks = self.model.x.len().div_ceil(NODE_CHUNK);
+        if !self.scratch.contact_fresh {
+            let sc = &mut self.scratch;
+            super::pairs::contact_lists(
+                &self.model,
+                &self.state.pairs,
+                &mut sc.contact_ptr,
+                &mut sc.contact_items,
+            );
+            sc.contact_fresh = true;
+        }
         self.scratch.pair_chunks.resize_with(
             self.state.pairs.len().div_ceil(PAIR_CHUNK),
             PairChunk::default,
@@ -184,7 +194,7 @@ impl Solver {
                 .with_max_len(1)
                 .map(|((ps, outs), pc)| {
                     let t0 = Instant::now();
-                    pass.run(ps, outs, pc, node_chunks);
+                    pass.run(ps, outs, pc);
                     t0.elapsed()
                 })
                 .sum()
@@ -312,8 +322,10 @@ impl Solver {
             pairs.push(Pair { a, b, slip, near });
         }
         self.state.pairs = pairs;
-        // the step writes only the near pairs' results (see `pair_out`)
+        // the step writes only the near pairs' results (see `pair_out`), and gathers them
+        // through lists of the new pairs
         self.pair_out.clear();
+        self.scratch.contact_fresh = false;
         self.state.travel = 0.0;
         self.state.detections += 1;
     }
@@ -334,7 +346,8 @@ impl Solver {
         let weight: &[f64] = self.state.weight_mass.as_deref().unwrap_or(mass);
         let (ptr, items) = (&self.derived.gather_ptr, &self.derived.gather);
         let ef = self.scratch.elem_f.as_flattened();
-        let pcs = &self.scratch.pair_chunks;
+        let (cptr, citems) = (&self.scratch.contact_ptr, &self.scratch.contact_items);
+        let outs = &self.pair_out;
         let joints = m
             .fracture
             .as_ref()
@@ -376,10 +389,12 @@ impl Solver {
                             *f = sum;
                         }
                         let t1 = Instant::now();
-                        for pc in pcs {
-                            let r = pc.starts[c] as usize..pc.starts[c + 1] as usize;
-                            for &(n, g) in &pc.forces[r] {
-                                acc(&mut fs[n as usize - base], g);
+                        for (k, f) in fs.iter_mut().enumerate() {
+                            let n = base + k;
+                            for &it in &citems[cptr[n] as usize..cptr[n + 1] as usize] {
+                                if let Some(g) = super::pairs::slot_force(outs, it) {
+                                    acc(f, g);
+                                }
                             }
                         }
                         let t2 = Instant::now();
