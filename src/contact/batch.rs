@@ -221,6 +221,14 @@ fn clip_integrate(la: &[L; 3], lb: &[L; 3]) -> Hit4 {
         s1 = sel(bn, s1.min(t), s1);
     }
     let empty = outside | s1.simd_le(s0);
+    if empty.all() {
+        return Hit4 {
+            s0: z,
+            s1: z,
+            i0: z,
+            i1: z,
+        };
+    }
     let d = [lb[0] - la[0], lb[1] - la[1], lb[2] - la[2]];
     let lines = |s: L| [la[0] + s * d[0], la[1] + s * d[1], la[2] + s * d[2]];
     let phi = |s: L| {
@@ -244,10 +252,15 @@ fn clip_integrate(la: &[L; 3], lb: &[L; 3]) -> Hit4 {
     let (f0, f1) = (phi(s0), phi(s1));
     let one = m0.simd_eq(m1);
     let m2 = sp(3.0) - m0 - m1;
-    let sx = meet(m0, m1);
+    // breakpoints only where some lane has them (otherwise unused: the lanes select s1)
+    let sx = if one.all() { s1 } else { meet(m0, m1) };
     let two = !one & line(m2, sx).simd_ge(line(m0, sx));
-    let (p, q) = (meet(m0, m2), meet(m2, m1));
-    let (p, q) = (p.min(q), p.max(q));
+    let (p, q) = if (one | two).all() {
+        (s1, s1)
+    } else {
+        let (p, q) = (meet(m0, m2), meet(m2, m1));
+        (p.min(q), p.max(q))
+    };
     let b1 = sel(one, s1, sel(two, sx, p));
     let b2 = sel(one | two, s1, q);
     let (g1, g2) = (phi(b1), phi(b2));
@@ -300,6 +313,9 @@ fn normal_ordering(
     for i in 0..3 {
         let h = hc[i];
         let valid = h.s0.simd_lt(h.s1);
+        if !valid.any() {
+            continue; // every lane adds +0
+        }
         let j = (i + 1) % 3;
         let d = c.e[(i + 2) % 3];
         let w = cross(sub(c.p[i], g), d);
@@ -383,6 +399,10 @@ fn friction_ordering(
         let l = len_c[(i + 2) % 3];
         let f_n = sp(law.pn) * l * h.i0;
         let active = f_n.simd_gt(z);
+        if !active.any() {
+            slip[i] = z; // every lane resets its slip and adds +0
+            continue;
+        }
         out.touching |= active;
         let j = (i + 1) % 3;
         let sm = sp(0.5) * (h.s0 + h.s1);
