@@ -356,13 +356,17 @@ fn normal_ordering(
 fn coulomb(slip: L, kt: L, cap: L) -> [L; 4] {
     let trial = -kt * slip;
     let capped = trial.abs().simd_gt(cap);
+    let elastic = sp(0.5) * kt * slip * slip;
+    if !capped.any() {
+        return [trial, slip, L::ZERO, elastic];
+    }
     let force = cap.copysign(trial);
     let s = -force / kt;
     [
         sel(capped, force, trial),
         sel(capped, s, slip),
         keep(capped, cap * (slip - s).abs()),
-        sel(capped, sp(0.5) * kt * s * s, sp(0.5) * kt * slip * slip),
+        sel(capped, sp(0.5) * kt * s * s, elastic),
     ]
 }
 
@@ -452,6 +456,9 @@ fn depth_of(l: &[[L; 3]; 3], t: &Tri4, len: &[L; 3]) -> L {
     let mut inside = z.simd_ne(z);
     for lj in l {
         inside |= !(lj[0].simd_lt(z) | lj[1].simd_lt(z) | lj[2].simd_lt(z));
+    }
+    if !inside.any() {
+        return z;
     }
     let h = [t.a2 / len[0], t.a2 / len[1], t.a2 / len[2]];
     let mut best = z;
