@@ -22,7 +22,12 @@
 //!   either way.
 //!
 //! The test `batch_is_bit_identical_to_the_scalar_kernel` checks this on random and degenerate
-//! pairs; the solver's final-state hash is the same as with the scalar kernel.
+//! pairs; the solver's final-state hash is the same as with the scalar kernel. These are two
+//! codings of one kernel: a change to the scalar one (potential.rs, friction.rs) must be made
+//! here too, and the test fails until it is.
+//!
+//! Only AVX builds use it (`solver::pairs::LANES`): where `f64x4` is two SSE2 halves it is
+//! slower than the scalar kernel with its early exits.
 
 #![allow(clippy::needless_range_loop)] // lane code indexes several arrays by the scalar kernel's k
 
