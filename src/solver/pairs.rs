@@ -14,24 +14,13 @@ use crate::geom::Vec2;
 use crate::model::Model;
 use wide::f64x4 as L;
 
-/// Fixed number of candidate pairs per work chunk (never derived from the thread count).
-pub(crate) const PAIR_CHUNK: usize = 256;
-
-/// What one chunk of pairs hands to the node pass and to the serial sums: the six nodal forces
-/// of each of its near pairs in pair order (node k of a, node k of b; +0 for a pair that does
-/// not touch), gathered by the node pass through `Scratch::contact_ptr`; the dissipation of its
-/// touching pairs in pair order and the deepest overlap. Aligned to two cache lines:
+/// What one chunk of pairs hands to the serial sums: the dissipation of its touching pairs in
+/// pair order and the deepest overlap. (Their nodal forces stay in the pairs' result slots; the
+/// node pass gathers them through `Scratch::contact_ptr`.) Aligned to two cache lines:
 /// neighbouring chunks are filled by different threads.
-///
-/// Adding the +0 of a pair that does not touch changes no node force: a node's sum starts at
-/// +0 and a round-to-nearest sum is −0 only when all its terms are, so it is never −0, and
-/// x + 0 = x. The forces of such a pair are dropped, as they were when only touching pairs were
-/// gathered (its kernel forces are zero but for degenerate edge-on-edge overlaps).
 #[derive(Debug, Clone, Default)]
 #[repr(align(128))]
 pub(crate) struct PairChunk {
-    /// Six nodal forces per near pair of the chunk, in pair order.
-    pub(super) slot_f: Vec<Vec2>,
     pub(super) dissipated: Vec<f64>,
     pub(super) depth: f64,
     pub(super) deepest: Option<(u32, u32)>,
@@ -86,17 +75,6 @@ impl PairPass<'_> {
             }
         } else {
             self.four_at_a_time(ps, outs, pc);
-        }
-        pc.slot_f.clear();
-        for (p, o) in ps.iter().zip(outs.iter()) {
-            if p.near {
-                let f = if o.out.touching {
-                    [o.fa[0], o.fb[0], o.fa[1], o.fb[1], o.fa[2], o.fb[2]]
-                } else {
-                    [[0.0; 2]; 6]
-                };
-                pc.slot_f.extend_from_slice(&f);
-            }
         }
     }
 
@@ -250,9 +228,8 @@ impl PairChunk {
 
 /// Builds the node → contact-slot lists (`Scratch::contact_ptr`, `contact_items`) of the near
 /// pairs, in pair order and, within a pair, in the order of the serial scatter (node k of a,
-/// then node k of b): the order in which the node pass adds the forces. An item names the pair
-/// chunk and the slot in its `PairChunk::slot_f`.
-pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items: &mut Vec<u64>) {
+/// then node k of b): the order in which the node pass adds the forces.
+pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items: &mut Vec<u32>) {
     let slots = |p: &Pair| {
         let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
         [na[0], nb[0], na[1], nb[1], na[2], nb[2]]
@@ -270,12 +247,25 @@ pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items
     items.clear();
     items.resize(ptr[m.x.len()] as usize, 0);
     let mut cursor = ptr[..m.x.len()].to_vec();
-    for (c, chunk) in pairs.chunks(PAIR_CHUNK).enumerate() {
-        for (local, p) in chunk.iter().filter(|p| p.near).enumerate() {
-            for (s, n) in slots(p).into_iter().enumerate() {
-                items[cursor[n as usize] as usize] = ((c as u64) << 32) | (6 * local + s) as u64;
-                cursor[n as usize] += 1;
-            }
+    for (i, p) in pairs.iter().enumerate().filter(|(_, p)| p.near) {
+        for (s, n) in slots(p).into_iter().enumerate() {
+            // slot s = 2k + b: node k of triangle a (b = 0) or b (b = 1)
+            items[cursor[n as usize] as usize] = (6 * i + s) as u32;
+            cursor[n as usize] += 1;
         }
     }
+}
+
+/// The force of contact slot `item` (see [`contact_lists`]) when its pair touches.
+#[inline]
+pub(crate) fn slot_force(outs: &[PairResult], item: u32) -> Option<Vec2> {
+    let r = &outs[item as usize / 6];
+    let s = item as usize % 6;
+    r.out.touching.then(|| {
+        if s.is_multiple_of(2) {
+            r.fa[s / 2]
+        } else {
+            r.fb[s / 2]
+        }
+    })
 }

@@ -176,11 +176,11 @@ pub(crate) struct Scratch {
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_chunks: Vec<super::pairs::PairChunk>,
     pub(crate) joint_f: Vec<[Vec2; 4]>,
-    /// Node → contact-force slots of the near candidate pairs (CSR, in pair order; an item is
-    /// `(chunk << 32) | slot`, `slot` indexing that pair chunk's `PairChunk::slot_f`); rebuilt
-    /// by the first step after a detection (`contact_fresh` false).
+    /// Node → contact-force slots of the near candidate pairs (CSR, item `6p + 2k + b`: node
+    /// `k` of pair `p`'s triangle a (`b` = 0) or b (`b` = 1)), in pair order; rebuilt by the
+    /// first step after a detection (`contact_stale`).
     pub(crate) contact_ptr: Vec<u32>,
-    pub(crate) contact_items: Vec<u64>,
+    pub(crate) contact_items: Vec<u32>,
     pub(crate) contact_fresh: bool,
 }
 

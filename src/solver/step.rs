@@ -21,7 +21,7 @@
 //! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
 //! = pair kernel + adding its forces, integration = the node update.
 
-use super::pairs::{PairChunk, PAIR_CHUNK};
+use super::pairs::PairChunk;
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
 use crate::contact::PairOutcome;
@@ -32,6 +32,7 @@ use std::time::{Duration, Instant};
 
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
 const ELEM_CHUNK: usize = 512;
+const PAIR_CHUNK: usize = 256;
 const NODE_CHUNK: usize = 512;
 const JOINT_CHUNK: usize = 512;
 
@@ -346,7 +347,7 @@ impl Solver {
         let (ptr, items) = (&self.derived.gather_ptr, &self.derived.gather);
         let ef = self.scratch.elem_f.as_flattened();
         let (cptr, citems) = (&self.scratch.contact_ptr, &self.scratch.contact_items);
-        let pcs = &self.scratch.pair_chunks;
+        let outs = &self.pair_out;
         let joints = m
             .fracture
             .as_ref()
@@ -391,8 +392,9 @@ impl Solver {
                         for (k, f) in fs.iter_mut().enumerate() {
                             let n = base + k;
                             for &it in &citems[cptr[n] as usize..cptr[n + 1] as usize] {
-                                // +0 for a pair that does not touch (module docs of pairs.rs)
-                                acc(f, pcs[(it >> 32) as usize].slot_f[it as u32 as usize]);
+                                if let Some(g) = super::pairs::slot_force(outs, it) {
+                                    acc(f, g);
+                                }
                             }
                         }
                         let t2 = Instant::now();
