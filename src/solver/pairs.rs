@@ -66,7 +66,10 @@ impl PairPass<'_> {
     /// `Solver::pair_out`).
     pub(crate) fn run(&self, ps: &mut [Pair], outs: &mut [PairResult], pc: &mut PairChunk) {
         pc.begin();
-        if self.surface || !self.lanes {
+        // the four-lane kernel takes one law with a friction coefficient per lane
+        let (l, w) = (self.law, self.wall_law);
+        let one_law = l.pn == w.pn && l.pt == w.pt && l.model == w.model;
+        if self.surface || !self.lanes || !one_law {
             for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
                 if p.near {
                     self.scalar(p, o);
