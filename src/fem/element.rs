@@ -264,15 +264,18 @@ pub fn internal_forces_x4(
             f64x4::new([a[1], b[1], c[1], d[1]]),
         ]
     };
-    let four = |g: &dyn Fn(usize) -> f64| f64x4::new([g(0), g(1), g(2), g(3)]);
-    let inv = |k: usize| four(&|l| inv_x0[l][k]);
+    // lanes from a per-lane value, statically dispatched (no `dyn` call per value)
+    fn four(g: impl Fn(usize) -> f64) -> wide::f64x4 {
+        wide::f64x4::new([g(0), g(1), g(2), g(3)])
+    }
+    let inv = |k: usize| four(|l| inv_x0[l][k]);
     let (f, power, j) = cst_lanes(
         [node(x, 0), node(x, 1), node(x, 2)],
         [node(v, 0), node(v, 1), node(v, 2)],
         [inv(0), inv(1), inv(2), inv(3)],
         [
-            four(&|l| lame[l].mu),
-            four(&|l| lame[l].lambda),
+            four(|l| lame[l].mu),
+            four(|l| lame[l].lambda),
             f64x4::new(eta),
         ],
         [f64x4::splat(0.5), f64x4::splat(1.0), f64x4::splat(2.0)],

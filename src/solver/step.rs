@@ -453,6 +453,17 @@ fn element_chunk(
             first = Some((t as u32, j));
         }
     };
+    // one lane's result: its forces and power, or zeros and a note when element `t` is inverted
+    let mut store = |f: &mut [Vec2; 3], p: &mut f64, t: usize, g: [Vec2; 3], pw: f64, j: f64| {
+        if element::jacobian_ok(j) {
+            *f = g;
+            *p = if track { pw } else { 0.0 };
+        } else {
+            *f = [[0.0; 2]; 3];
+            *p = 0.0;
+            note(t, j);
+        }
+    };
     // four at a time where the build has AVX ([`super::pairs::LANES`]), the rest two at a time
     let split = if lanes { ts.len() / 4 * 4 } else { 0 };
     let (ts4, ts) = ts.split_at(split);
@@ -484,14 +495,7 @@ fn element_chunk(
             ],
         );
         for k in 0..4 {
-            if element::jacobian_ok(j[k]) {
-                f[k] = g[k];
-                p[k] = if track { pw[k] } else { 0.0 };
-            } else {
-                f[k] = [[0.0; 2]; 3];
-                p[k] = 0.0;
-                note(e[k], j[k]);
-            }
+            store(&mut f[k], &mut p[k], e[k], g[k], pw[k], j[k]);
         }
     }
     let mut t2 = ts.chunks_exact(2);
@@ -513,14 +517,7 @@ fn element_chunk(
             [ma.eta * eta_f, mb.eta * eta_f],
         );
         for k in 0..2 {
-            if element::jacobian_ok(j[k]) {
-                f[k] = g[k];
-                p[k] = if track { pw[k] } else { 0.0 };
-            } else {
-                f[k] = [[0.0; 2]; 3];
-                p[k] = 0.0;
-                note(t[k] as usize, j[k]);
-            }
+            store(&mut f[k], &mut p[k], t[k] as usize, g[k], pw[k], j[k]);
         }
     }
     let rest = t2
