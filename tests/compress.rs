@@ -370,6 +370,30 @@ fn mass_scaling_retraces_the_true_mass_test_at_a_faster_platen() {
     }
 }
 
+/// Resuming between two steps of the particles' growth where settle looks at the last step's
+/// overlaps (every tenth step: it pauses the growth while one is too deep) gives byte-identical
+/// outputs: the checkpoint carries the last step's pair results. Cut at step 2300 of the tiny
+/// case, a resumed run without them grew on where the whole run paused.
+#[test]
+fn resume_at_a_growth_check_gives_identical_outputs() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
+    d.write(
+        "tiny.toml",
+        &text.replace(
+            "energy_every = 0\n",
+            "energy_every = 500\ncheckpoint_every = 2000\n",
+        ),
+    );
+    let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
+    assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    let settle = &summary(&d, "full")["stages"][0];
+    assert!(settle["steps"].as_u64().unwrap() > 3000, "{settle}");
+    cut_resume_and_compare(&d, 2300);
+    assert_same_files(&d, "full", "cut", &["frames/tiny-granular_000001.vtu"]);
+}
+
 /// Resuming in the middle of a relax stage under kinetic damping (the energy of the last step and
 /// the cycle state are in the checkpoint) gives byte-identical outputs and the same resets.
 #[test]

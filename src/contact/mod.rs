@@ -56,7 +56,7 @@ pub struct ContactLaw {
 }
 
 /// What one call of [`pair_forces`] did.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairOutcome {
     /// Any normal force this step (some contactor edge has $F_n > 0$).
     pub touching: bool,

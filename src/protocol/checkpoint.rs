@@ -16,6 +16,7 @@ use crate::io::atomic;
 use crate::io::record::Records;
 use crate::io::summary::StageSummary;
 use crate::model::Model;
+use crate::solver::step::PairResult;
 use crate::solver::{Solver, State};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -26,8 +27,9 @@ pub const FILE: &str = "checkpoint.json";
 /// Identifies a checkpoint file.
 pub const FORMAT: &str = "fdem-checkpoint";
 /// Layout version of the payload; bump it when [`Checkpoint`], [`State`] or [`Model`] change
-/// (3: the model and the solver state serialized as they are).
-pub const FORMAT_VERSION: u32 = 3;
+/// (3: the model and the solver state serialized as they are; 4: and the last step's pair
+/// results).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// The first line of a checkpoint file.
 #[derive(Serialize, Deserialize, Debug, PartialEq)]
@@ -107,19 +109,29 @@ fn decode(bytes: &[u8]) -> Result<&[u8], String> {
 }
 
 /// The whole evolving state of the solver: the model's arrays and the [`State`], serialized as
-/// they are (the model's topology travels with its arrays). Restoring rebuilds the rest
-/// ([`Solver::from_parts`]).
+/// they are (the model's topology travels with its arrays), and the last step's pair results
+/// that are not blank. Restoring rebuilds the rest ([`Solver::from_parts`]).
 #[derive(Serialize, Deserialize)]
 struct Evolving {
     model: Model,
     state: State,
+    /// (pair index, result) of the last step, blank ones left out. The stages read them before
+    /// the next step (settle's growth pause looks at the last step's overlaps, an energy
+    /// reference takes its tangential energy), so a resumed run needs them as they were.
+    pair_out: Vec<(u32, PairResult)>,
 }
 
 impl Evolving {
     fn of(s: &Solver) -> Evolving {
+        let pair_out = (0u32..)
+            .zip(&s.pair_out)
+            .filter(|(_, r)| !r.is_blank())
+            .map(|(i, r)| (i, *r))
+            .collect();
         Evolving {
             model: s.model.clone(),
             state: s.state.clone(),
+            pair_out,
         }
     }
 
@@ -127,7 +139,16 @@ impl Evolving {
     /// configuration stays), and rebuilds the derived lists.
     fn restore(self, s: &mut Solver) {
         let config = s.config.clone();
+        let n = self.state.pairs.len();
         *s = Solver::from_parts(self.model, self.state, config);
+        if !self.pair_out.is_empty() {
+            s.pair_out = vec![PairResult::default(); n];
+            for (i, r) in self.pair_out {
+                if let Some(slot) = s.pair_out.get_mut(i as usize) {
+                    *slot = r;
+                }
+            }
+        }
     }
 }
 
@@ -335,6 +356,7 @@ mod tests {
             .unwrap()
             .restore(&mut restored);
         assert_eq!(restored.state, s.state);
+        assert_eq!(restored.pair_out, s.pair_out);
         assert_eq!(restored.derived.active_tris, s.derived.active_tris);
         let mut copy = s.clone_state();
         steps(&mut s, 100);

@@ -37,11 +37,26 @@ const NODE_CHUNK: usize = 512;
 const JOINT_CHUNK: usize = 512;
 
 /// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairResult {
     pub fa: [Vec2; 3],
     pub fb: [Vec2; 3],
     pub out: PairOutcome,
+}
+
+impl PairResult {
+    /// Every float +0 and not touching: what a detection writes (`Default`), bit for bit.
+    pub fn is_blank(&self) -> bool {
+        let o = &self.out;
+        !o.touching
+            && self
+                .fa
+                .iter()
+                .chain(&self.fb)
+                .flatten()
+                .chain([&o.dissipated, &o.tangential_energy, &o.depth, &o.potential])
+                .all(|x| x.to_bits() == 0)
+    }
 }
 
 #[inline]
