@@ -139,8 +139,8 @@ fn main() {
             (st.step_dt(), [g[0] / k, g[1] / k])
         }
         None => {
-            let (scale, dt) = pack(&mut s, &case, args.pack_steps);
-            (dt * scale, [0.0, -9.81])
+            let (_, dt) = pack(&mut s, &case, args.pack_steps);
+            (dt, [0.0, -9.81])
         }
     };
     pair_census(&s, dt);
@@ -282,16 +282,21 @@ fn main() {
     }
 }
 
-/// Packs the sample as the settle stage does (growth, without its pauses' checks of balance),
-/// on 2 threads; returns the particle scale reached and the full-size time step.
+/// Packs the sample as the settle stage does (growth, pausing while an overlap is too deep),
+/// on 2 threads; returns the particle scale reached and the time step of that geometry.
 fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64) {
     let settle = &case.stages[0];
     s.set_motion(fdem::protocol::stage_motion(s, settle));
-    let dt = case.solver.safety * fdem::solver::timestep::critical(s).min();
-    // pack: grow the particles (as the settle stage does, without its pauses) with local damping
+    let critical = |s: &Solver| case.solver.safety * fdem::solver::timestep::critical(s).min();
+    let dt = critical(s);
+    // pack: grow the particles (as the settle stage does, with its pauses) with local damping;
+    // the step is the critical one of the current geometry, re-evaluated every 2 % of growth as
+    // settle does (a damped triangle's limit falls as the square of its size, so the full-size
+    // step × scale is unstable on the shrunken sample)
     let lambda = s.state.inflation.as_ref().map(|i| i.lambda).unwrap_or(1.0);
     let s0 = 1.0 / lambda;
     s.scale_particles(s0);
+    let (mut dt_now, mut dt_scale) = (critical(s).min(dt), s0);
     let k = lambda.powf(1.0 / settle_steps.max(1) as f64);
     let mut scale = s0;
     let pool2 = rayon::ThreadPoolBuilder::new()
@@ -309,10 +314,13 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
                 let next = (scale * k).min(1.0);
                 s.scale_particles(next / scale);
                 scale = next;
+                if scale >= 1.02 * dt_scale {
+                    (dt_now, dt_scale) = (critical(s).min(dt), scale);
+                }
             }
             packing_steps += 1;
             let set = StepSettings {
-                dt: dt * scale,
+                dt: dt_now,
                 gravity: [0.0, -9.81],
                 track_energy: false,
                 measure: false,
@@ -334,7 +342,7 @@ fn pack(s: &mut Solver, case: &fdem::case::Case, settle_steps: u64) -> (f64, f64
         100.0 * scale,
         s.state.pairs.len()
     );
-    (scale, dt)
+    (scale, dt_now)
 }
 
 /// Prints what the candidate pairs of the state are: boxes apart (the first quick reject), boxes

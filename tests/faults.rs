@@ -331,9 +331,9 @@ fn bad_checkpoints_are_refused() {
         1,
     );
     assert_ne!(other_version, text);
-    // a checkpoint of the previous format (2: before the solver state was serialized whole);
+    // a checkpoint of the previous format (3: before the last step's pair results were kept);
     // the header's checksum still matches its payload
-    let old_format = text.replacen("\"format_version\":3,", "\"format_version\":2,", 1);
+    let old_format = text.replacen("\"format_version\":4,", "\"format_version\":3,", 1);
     assert_ne!(old_format, text);
     let cases: [(&str, Vec<u8>, &str); 5] = [
         ("truncated", good[..n / 2].to_vec(), "truncated"),
@@ -346,7 +346,7 @@ fn bad_checkpoints_are_refused() {
         (
             "old_format",
             old_format.into_bytes(),
-            "(checkpoint format 2); this is fdem",
+            "(checkpoint format 3); this is fdem",
         ),
         (
             "headerless",
