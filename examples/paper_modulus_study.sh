@@ -21,14 +21,20 @@ paper="$here/configs/paper_confined_compression.toml"
 small="$here/configs/held_out_148.toml"
 
 # row | config | window | baseline row | --set arguments
+# (the paper config has frictionless walls since 2026-12-20: `paper` is the page's "0° walls"
+# column, `paper_wf45` its former baseline with the grains' 45° on the walls)
 rows=(
   "paper|$paper|0.01,0.025|paper|"
-  "paper_wf0|$paper|0.01,0.025|paper|contact.wall_friction_angle=0"
+  "paper_wf45|$paper|0.01,0.025|paper|contact.wall_friction_angle=45"
+  "paper_r300|$paper|0.01,0.025|paper|stage.relax.max_steps=300000"
   "small|$small|0.005,0.01|small|"
   "small_wf0|$small|0.005,0.01|small|contact.wall_friction_angle=0"
   "small_pstress|$small|0.005,0.01|small|materials.rock.plane=stress"
   "small_pt1|$small|0.005,0.01|small|contact.tangential_penalty=1e9"
   "small_y2d|$small|0.005,0.01|small|contact.tangential_model=y2d"
+  "small_pn40|$small|0.005,0.01|small|contact.normal_penalty=40e9"
+  "small_eta0|$small|0.005,0.01|small|materials.rock.damping=0"
+  "small_es02|$small|0.005,0.01|small|mesh.element_size=0.2"
 )
 
 field() { # field ROW K: the K-th field (1-based) of the row named ROW

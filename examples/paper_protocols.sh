@@ -5,6 +5,8 @@
 # difference between two protocols is paired by packing.
 #
 # Usage: examples/paper_protocols.sh [fdem binary] [replicas] [output folder]
+#   WALL_FRICTION=45 (default): the walls' friction angle of the page's runs, the config's before
+#   2026-12-20; WALL_FRICTION=0 reads the config as it is now (frictionless walls).
 # Each replica takes about 20 minutes of both cores of a 2-core machine (docs/validation/paper_case.md);
 # an interrupted study continues where it stopped (--resume, checkpoints every 100,000 steps).
 set -euo pipefail
@@ -13,7 +15,8 @@ fdem="${1:-$here/target/release/fdem}"
 n="${2:-5}"
 out="${3:-$here/out/paper_replicas}"
 "$fdem" run "$here/configs/paper_confined_compression.toml" --replicas "$n" --output "$out" \
-  --set output.checkpoint_every=100000 --resume
+  --set output.checkpoint_every=100000 --set contact.wall_friction_angle="${WALL_FRICTION:-45}" \
+  --resume
 # name  window  wall
 protocols=(
   "ensemble_paper 0.01,0.025 top"       # the paper's convention: straight part above 1 %, top platen
