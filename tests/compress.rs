@@ -370,12 +370,9 @@ fn mass_scaling_retraces_the_true_mass_test_at_a_faster_platen() {
     }
 }
 
-/// Resuming between two steps of the particles' growth where settle looks at the last step's
-/// overlaps (every tenth step: it pauses the growth while one is too deep) gives byte-identical
-/// outputs: the checkpoint carries the last step's pair results. Cut at step 2300 of the tiny
-/// case, a resumed run without them grew on where the whole run paused.
-#[test]
-fn resume_at_a_growth_check_gives_identical_outputs() {
+/// The tiny case with energy rows every 500 steps and checkpoints every `every` steps, run whole
+/// into `full`.
+fn tiny_run_with_checkpoints(every: u64) -> Dir {
     let d = Dir::new();
     tiny_case(&d);
     let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
@@ -383,11 +380,21 @@ fn resume_at_a_growth_check_gives_identical_outputs() {
         "tiny.toml",
         &text.replace(
             "energy_every = 0\n",
-            "energy_every = 500\ncheckpoint_every = 2000\n",
+            &format!("energy_every = 500\ncheckpoint_every = {every}\n"),
         ),
     );
     let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
     assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    d
+}
+
+/// Resuming between two steps of the particles' growth where settle looks at the last step's
+/// overlaps (every tenth step: it pauses the growth while one is too deep) gives byte-identical
+/// outputs: the checkpoint carries the last step's pair results. Cut at step 2300 of the tiny
+/// case, a resumed run without them grew on where the whole run paused.
+#[test]
+fn resume_at_a_growth_check_gives_identical_outputs() {
+    let d = tiny_run_with_checkpoints(2000);
     let settle = &summary(&d, "full")["stages"][0];
     assert!(settle["steps"].as_u64().unwrap() > 3000, "{settle}");
     cut_resume_and_compare(&d, 2300);
@@ -398,18 +405,7 @@ fn resume_at_a_growth_check_gives_identical_outputs() {
 /// the cycle state are in the checkpoint) gives byte-identical outputs and the same resets.
 #[test]
 fn resume_in_kinetic_damping_relax_gives_identical_outputs() {
-    let d = Dir::new();
-    tiny_case(&d);
-    let text = std::fs::read_to_string(d.path().join("tiny.toml")).unwrap();
-    d.write(
-        "tiny.toml",
-        &text.replace(
-            "energy_every = 0\n",
-            "energy_every = 500\ncheckpoint_every = 5000\n",
-        ),
-    );
-    let full = d.fdem(&["run", "tiny.toml", "--quiet", "--output", "full"]);
-    assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    let d = tiny_run_with_checkpoints(5000);
     let s = summary(&d, "full");
     let stages = s["stages"].as_array().unwrap();
     let resets = stages[1]["kinetic_damping_resets"].as_u64().unwrap();

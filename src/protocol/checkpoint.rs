@@ -141,12 +141,10 @@ impl Evolving {
         let config = s.config.clone();
         let n = self.state.pairs.len();
         *s = Solver::from_parts(self.model, self.state, config);
-        if !self.pair_out.is_empty() {
-            s.pair_out = vec![PairResult::default(); n];
-            for (i, r) in self.pair_out {
-                if let Some(slot) = s.pair_out.get_mut(i as usize) {
-                    *slot = r;
-                }
+        s.pair_out = vec![PairResult::default(); n];
+        for (i, r) in self.pair_out {
+            if let Some(slot) = s.pair_out.get_mut(i as usize) {
+                *slot = r;
             }
         }
     }
