@@ -7,10 +7,10 @@
 //! `cargo run --release --example mohr_coulomb -- OUT.png RUN_DIR...`
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use std::process::ExitCode;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+#[path = "common/png_out.rs"]
+mod png_out;
 const SIZE: (u32, u32) = (900, 600);
 
 /// One run's peak: (σ3 target, s, t), Pa.
@@ -53,7 +53,7 @@ fn envelope(peaks: &[Peak]) -> Option<(f64, f64)> {
 
 fn draw(path: &str, peaks: &[Peak], fit: Option<(f64, f64)>) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{path}: {e}");
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    png_out::register_font();
     let mpa = 1e-6;
     let right = peaks.iter().map(|p| p.1 + p.2).fold(0.0, f64::max) * mpa * 1.1;
     let top = peaks.iter().map(|p| p.2).fold(0.0, f64::max) * mpa * 1.3;
@@ -123,16 +123,7 @@ fn draw(path: &str, peaks: &[Peak], fit: Option<(f64, f64)>) -> Result<(), Strin
             .map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
-    let mut png = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut png, SIZE.0, SIZE.1);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(|e| err(&e))?;
-        w.write_image_data(&rgb).map_err(|e| err(&e))?;
-        w.finish().map_err(|e| err(&e))?;
-    }
-    std::fs::write(path, png).map_err(|e| err(&e))
+    png_out::write_png(path, &rgb, SIZE)
 }
 
 fn main() -> ExitCode {

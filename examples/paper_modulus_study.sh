@@ -20,7 +20,12 @@ threads="${THREADS:-1}"
 paper="$here/configs/paper_confined_compression.toml"
 small="$here/configs/held_out_148.toml"
 
-# row | config | window | baseline row | --set arguments
+# row | config | window | baseline row | --set arguments, separated by ';'
+wf0="contact.wall_friction_angle=0"
+# the Fuller curve (percent passing (d/20.5 mm)^0.5, re-based to 0 % at 6.8 mm) in three classes
+fuller="[{d=[0.0135,0.0205],fraction=0.444},{d=[0.010,0.0135],fraction=0.267},{d=[0.0068,0.010],fraction=0.289}]"
+# the paper's packing procedure as far as it runs (docs/validation/paper_modulus.md, factor i)
+pack="stage.settle.inflation_steps=200;stage.settle.velocity_reset_every=10;stage.settle.local_damping=0"
 # (the paper config has frictionless walls since 2026-12-20: `paper` is the page's "0° walls"
 # column, `paper_wf45` its former baseline with the grains' 45° on the walls)
 rows=(
@@ -35,6 +40,21 @@ rows=(
   "small_pn40|$small|0.005,0.01|small|contact.normal_penalty=40e9"
   "small_eta0|$small|0.005,0.01|small|materials.rock.damping=0"
   "small_es02|$small|0.005,0.01|small|mesh.element_size=0.2"
+  # the smaller sample with frictionless walls, as the paper config has them: factors e, f, h,
+  # i, and the run time against error (j) against the slow-platen reference small0_ref
+  "small0_es02|$small|0.005,0.01|small_wf0|$wf0;mesh.element_size=0.2"
+  "small0_box24|$small|0.005,0.01|small_wf0|$wf0;sample.box=[0.24,0.12]"
+  "small0_fuller|$small|0.005,0.01|small_wf0|$wf0;sample.grading=$fuller"
+  "small0_uniform|$small|0.005,0.01|small_wf0|$wf0;sample.grading=[{d=[0.0102,0.0205],fraction=1.0}]"
+  "small0_pack|$small|0.005,0.01|small_wf0|$wf0;$pack"
+  "small0_ref|$small|0.005,0.01|small_wf0|$wf0;stage.load.platen_velocity=0.025"
+  "small0_v005|$small|0.005,0.01|small0_ref|$wf0;stage.load.platen_velocity=0.05"
+  "small0_v02|$small|0.005,0.01|small0_ref|$wf0;stage.load.platen_velocity=0.2"
+  "small0_v04|$small|0.005,0.01|small0_ref|$wf0;stage.load.platen_velocity=0.4"
+  "small0_k10|$small|0.005,0.01|small0_ref|$wf0;stage.load.mass_scaling=10"
+  "small0_k100|$small|0.005,0.01|small0_ref|$wf0;stage.load.mass_scaling=100"
+  "small0_q01|$small|0.005,0.01|small0_ref|$wf0;stage.load.selective_mass_scaling=0.1"
+  "small0_s025|$small|0.005,0.01|small0_ref|$wf0;stage.load.safety=0.25"
 )
 
 field() { # field ROW K: the K-th field (1-based) of the row named ROW
@@ -50,10 +70,12 @@ field() { # field ROW K: the K-th field (1-based) of the row named ROW
 }
 
 run_row() {
-  local row="$1" config window sets
+  local row="$1" config sets s
   config="$(field "$row" 2)"
   sets=()
-  for s in $(field "$row" 5 | tr ',' ' '); do sets+=(--set "$s"); done
+  local list
+  IFS=';' read -r -a list <<<"$(field "$row" 5)"
+  for s in "${list[@]}"; do [[ -n "$s" ]] && sets+=(--set "$s"); done
   echo "== $row: $n replicas of $(basename "$config") ${sets[*]:-}"
   "$fdem" run "$config" --replicas "$n" --jobs "$jobs" --threads "$threads" \
     --output "$out/$row" --set output.checkpoint_every=100000 --resume --quiet "${sets[@]}"

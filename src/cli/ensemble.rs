@@ -2,6 +2,7 @@
 //! into `OUT/ensemble.json` and `OUT/ensemble.csv` (or `--name`), and print each quantity's
 //! mean ± SE; `--modulus-window` and `--modulus-from` refit the modulus under another protocol.
 
+use crate::case::ModulusFrom;
 use crate::ensemble::paired::{self, Paired};
 use crate::ensemble::{self, refit, Ensemble, Protocol};
 use crate::error::{CaseError, Failure, RunError};
@@ -112,7 +113,13 @@ pub(super) fn write(
         .filter_map(|(x, s)| Some((*x, s.mean?, s.se.unwrap_or(0.0))))
         .collect();
     let title = format!("{} replicas: mean ± SE of the stress", e.replicas.len());
-    crate::io::plot::band_png(&dir.join(format!("{name}.png")), &title, &curves, &drawn)
+    let wall = match e.refit.map(|p| p.from).unwrap_or_default() {
+        ModulusFrom::Top => "top platen",
+        ModulusFrom::Bottom => "bottom wall",
+        ModulusFrom::Mean => "mean of top and bottom",
+    };
+    let png = dir.join(format!("{name}.png"));
+    crate::io::plot::band_png(&png, &title, wall, &curves, &drawn)
 }
 
 /// The replicas found and one line per quantity: mean, sd, se and n.

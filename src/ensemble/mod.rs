@@ -185,24 +185,29 @@ fn read_replica(
         ..CaseError::new(message)
     };
     let text = std::fs::read_to_string(&csv).ok();
-    let points = match &text {
-        Some(t) => curve::parse(t).map_err(at_line)?,
-        None => Vec::new(),
+    let compress = stages.iter().filter(|st| st["kind"] == "compress").count();
+    if refit.is_some() && compress > 1 {
+        return Err(CaseError {
+            file: Some(csv.clone()),
+            ..CaseError::new(format!(
+                "cannot refit the modulus of {name}: it has {compress} compress stages, whose rows share stress_strain.csv"
+            ))
+        });
+    }
+    // one parse serves the refit and the curve of the refitted wall
+    let refitted = match (&text, refit) {
+        (Some(t), Some(p)) if compress == 1 => Some((refit::rows(t).map_err(at_line)?, p)),
+        _ => None,
     };
-    if let Some(p) = refit {
-        let compress = stages.iter().filter(|st| st["kind"] == "compress").count();
-        if compress > 1 {
-            return Err(CaseError {
-                file: Some(csv.clone()),
-                ..CaseError::new(format!(
-                    "cannot refit the modulus of {name}: it has {compress} compress stages, whose rows share stress_strain.csv"
-                ))
-            });
-        }
-        let fitted = match (&text, compress) {
-            (Some(t), 1) => refit::refit(t, p).map_err(at_line)?,
-            _ => [None; 3],
-        };
+    let points = match (&refitted, &text) {
+        (Some((rows, p)), _) => refit::wall_curve(rows, *p),
+        (None, Some(t)) => curve::parse(t).map_err(at_line)?,
+        (None, None) => Vec::new(),
+    };
+    if refit.is_some() {
+        let fitted = refitted
+            .as_ref()
+            .map_or([None; 3], |(rows, p)| refit::refit(rows, *p));
         let names = quantities();
         for (key, v) in refit::REFITTED.into_iter().zip(fitted) {
             let i = names.iter().position(|q| *q == key);

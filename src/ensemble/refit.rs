@@ -8,7 +8,7 @@
 use super::curve;
 use crate::case::{ModulusFrom, ModulusWindow};
 use crate::protocol::compress::Row;
-use crate::protocol::compress_summary::fit_protocol;
+use crate::protocol::compress_summary::{fit_protocol, vertical};
 
 /// A modulus protocol: the strain window and the wall.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -25,10 +25,10 @@ const COLUMNS: [&str; 4] = ["strain", "stress", "lateral_stress", "bottom_stress
 /// The quantities a refit replaces, by their `summary.json` names, in [`refit`]'s order.
 pub const REFITTED: [&str; 3] = ["constrained_modulus", "secant_modulus", "k0_incremental"];
 
-/// [`REFITTED`] of a compress stage's `stress_strain.csv` text under `p`; the error is the
-/// 1-based line and what is wrong.
-pub fn refit(csv: &str, p: Protocol) -> Result<[Option<f64>; 3], (usize, String)> {
-    let rows: Vec<Row> = curve::columns(csv, &COLUMNS)?
+/// The rows of a compress stage's `stress_strain.csv` text, with the columns a refit reads
+/// (the others zero); the error is the 1-based line and what is wrong.
+pub fn rows(csv: &str) -> Result<Vec<Row>, (usize, String)> {
+    Ok(curve::columns(csv, &COLUMNS)?
         .into_iter()
         .map(|c| Row {
             strain: c[0],
@@ -40,9 +40,21 @@ pub fn refit(csv: &str, p: Protocol) -> Result<[Option<f64>; 3], (usize, String)
             shear: 0.0,
             imbalance: 0.0,
         })
-        .collect();
-    let f = fit_protocol(&rows, p.window, p.from);
-    Ok([f.fit.map(|f| f.modulus), f.secant, f.k0_incremental])
+        .collect())
+}
+
+/// [`REFITTED`] of a compress stage's rows under `p`.
+pub fn refit(rows: &[Row], p: Protocol) -> [Option<f64>; 3] {
+    let f = fit_protocol(rows, p.window, p.from);
+    [f.fit.map(|f| f.modulus), f.secant, f.k0_incremental]
+}
+
+/// The curve (strain, stress) of the wall `p.from` reads: the one the refitted modulus is the
+/// slope of, and so the one the ensemble's stresses at fixed strains and its band follow.
+pub fn wall_curve(rows: &[Row], p: Protocol) -> Vec<(f64, f64)> {
+    rows.iter()
+        .map(|r| (r.strain, vertical(r, p.from)))
+        .collect()
 }
 
 /// Parses `--modulus-window`: `auto`, or `E1,E2` with 0 ≤ E1 < E2 (absolute strains).
@@ -104,7 +116,8 @@ mod tests {
             window: ModulusWindow::Strain([0.01, 0.025]),
             from: ModulusFrom::Top,
         };
-        let [m, sec, k0i] = refit(&csv(), top).unwrap();
+        let rows = rows(&csv()).unwrap();
+        let [m, sec, k0i] = refit(&rows, top);
         let close = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() <= 1e-9 * b.abs();
         assert!(
             close(m, 5e9) && close(sec, 5e9) && close(k0i, 0.25),
@@ -114,19 +127,23 @@ mod tests {
             from: ModulusFrom::Bottom,
             ..top
         };
-        let [m, _, k0i] = refit(&csv(), bottom).unwrap();
+        let [m, _, k0i] = refit(&rows, bottom);
         assert!(close(m, 2.5e9) && close(k0i, 0.5), "{m:?} {k0i:?}");
+        // the curve is the wall's: the bottom's stress at 2 % is half the top's
+        let at = |p: Protocol| curve::stress_at(&wall_curve(&rows, p), 0.02).unwrap();
+        assert!(close(Some(at(top)), 7.5e7) && close(Some(at(bottom)), 3.75e7));
         let mean = Protocol {
             from: ModulusFrom::Mean,
             ..top
         };
-        assert!(close(refit(&csv(), mean).unwrap()[0], 3.75e9));
+        assert!(close(refit(&rows, mean)[0], 3.75e9));
+        assert!(close(Some(at(mean)), 5.625e7));
         // a window over the toe and the bend is flatter
         let bend = Protocol {
             window: ModulusWindow::Strain([0.0, 0.01]),
             ..top
         };
-        assert!(refit(&csv(), bend).unwrap()[0].unwrap() < 4e9);
+        assert!(refit(&rows, bend)[0].unwrap() < 4e9);
     }
 
     #[test]
@@ -152,8 +169,7 @@ mod tests {
             .unwrap_err()
             .contains("`top`, `bottom` or `mean`"));
         // a file without the lateral column names it
-        let (line, msg) =
-            refit("step,strain,stress,bottom_stress\n", Protocol::default()).unwrap_err();
+        let (line, msg) = rows("step,strain,stress,bottom_stress\n").unwrap_err();
         assert_eq!(line, 1);
         assert!(msg.contains("lateral_stress"), "{msg}");
     }

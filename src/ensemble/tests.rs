@@ -1,6 +1,7 @@
 //! The collector on hand-written replica folders.
 
 use super::*;
+use crate::case::ModulusFrom;
 use crate::error::Origin;
 use serde_json::json;
 
@@ -76,6 +77,42 @@ fn collects_by_seed_whatever_the_folder_names() {
     assert_eq!((s.mean, s.n), (Some(5.0e6), 2));
     assert_eq!(e.stat("k0_incremental").unwrap().n, 0);
     assert!(e.skipped.is_empty());
+}
+
+#[test]
+fn a_refit_reads_its_wall_for_the_curve_and_the_fixed_strain_stresses() {
+    // the top at 2 GPa × strain, the bottom wall at half of it, the mean at three quarters
+    let mut csv = String::from("step,time,strain,stress,lateral_stress,bottom_stress\n");
+    for i in 0..6 {
+        let e = 2e-3 * i as f64;
+        csv += &format!("{i},0,{e:e},{:e},0e0,{:e}\n", 2e9 * e, 1e9 * e);
+    }
+    let d = tempfile::tempdir().unwrap();
+    write(d.path(), "a", &summary(1, 0.2, 1e9, 0.4), Some(&csv));
+    let q = quantities();
+    let at = |name: &str| q.iter().position(|x| *x == name).unwrap();
+    let read = |from: ModulusFrom| {
+        let p = Protocol {
+            window: crate::case::ModulusWindow::Strain([0.002, 0.008]),
+            from,
+        };
+        collect(d.path(), Some(p)).unwrap().replicas.remove(0)
+    };
+    let (top, bottom, mean) = (
+        read(ModulusFrom::Top),
+        read(ModulusFrom::Bottom),
+        read(ModulusFrom::Mean),
+    );
+    let near = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() <= 1e-9 * b;
+    assert!(near(top.values[at("stress_at_0.5pct")], 1e7));
+    assert!(near(bottom.values[at("stress_at_0.5pct")], 5e6));
+    assert!(near(mean.values[at("stress_at_0.5pct")], 7.5e6));
+    assert_eq!(bottom.curve[3], (6e-3, 6e6));
+    assert!(near(top.values[at("constrained_modulus")], 2e9));
+    assert!(near(bottom.values[at("constrained_modulus")], 1e9));
+    // without a refit the curve is the top platen's
+    let plain = collect(d.path(), None).unwrap().replicas.remove(0);
+    assert_eq!(plain.curve, top.curve);
 }
 
 #[test]

@@ -191,11 +191,13 @@ fn render(
 
 /// `NAME.png` of an ensemble: every replica's curve thin and grey, the mean curve over the
 /// replicas in blue and the band mean ± SE shaded around it; strain as %, stress in MPa.
-/// `band` holds (strain, mean, se) in SI units (se 0 where undefined). 900×600 px, written
-/// whole; with nothing drawable, an empty frame with the title.
+/// `band` holds (strain, mean, se) in SI units (se 0 where undefined); `wall` names whose
+/// stress the curves are ("top platen", …). 900×600 px, written whole; with nothing drawable,
+/// an empty frame with the title.
 pub fn band_png(
     path: &Path,
     title: &str,
+    wall: &str,
     replicas: &[&[(f64, f64)]],
     band: &[(f64, f64, f64)],
 ) -> Result<(), RunError> {
@@ -215,7 +217,8 @@ pub fn band_png(
     {
         let plot = |e| other("plot", e);
         let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
-        let mut chart = frame(&root, title, (xr, yr), "Axial stress, top platen (MPa)")?;
+        let y_label = format!("Axial stress, {wall} (MPa)");
+        let mut chart = frame(&root, title, (xr, yr), &y_label)?;
         let grey = RGBColor(170, 170, 170);
         let shade = RGBColor(150, 180, 240);
         if hi.len() == lo.len() && !hi.is_empty() {
@@ -346,10 +349,10 @@ mod tests {
             .map(|(p, q)| (p.0, 0.5 * (p.1 + q.1), 0.1 * p.1))
             .collect();
         let p = d.path().join("ensemble.png");
-        band_png(&p, "2 replicas", &[&a, &b], &band).unwrap();
+        band_png(&p, "2 replicas", "top platen", &[&a, &b], &band).unwrap();
         assert_eq!(decoded_size(&p), (WIDTH, HEIGHT));
         let q = d.path().join("empty.png");
-        band_png(&q, "none", &[], &[]).unwrap();
+        band_png(&q, "none", "top platen", &[], &[]).unwrap();
         assert_eq!(decoded_size(&q), (WIDTH, HEIGHT));
     }
 

@@ -10,8 +10,8 @@ use super::modulus;
 use crate::case::{ModulusFrom, ModulusWindow};
 use crate::io::summary::{CompressStart, CompressSummary};
 
-/// The stress a modulus is read from.
-fn vertical(r: &Row, from: ModulusFrom) -> f64 {
+/// The stress a modulus is read from: the top platen's, the bottom wall's or their mean.
+pub fn vertical(r: &Row, from: ModulusFrom) -> f64 {
     match from {
         ModulusFrom::Top => r.stress,
         ModulusFrom::Bottom => r.bottom,
