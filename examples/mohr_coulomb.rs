@@ -9,8 +9,8 @@
 use plotters::prelude::*;
 use std::process::ExitCode;
 
-#[path = "common/png_out.rs"]
-mod png_out;
+#[path = "common/plotting.rs"]
+mod plotting;
 const SIZE: (u32, u32) = (900, 600);
 
 /// One run's peak: (σ3 target, s, t), Pa.
@@ -53,7 +53,7 @@ fn envelope(peaks: &[Peak]) -> Option<(f64, f64)> {
 
 fn draw(path: &str, peaks: &[Peak], fit: Option<(f64, f64)>) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{path}: {e}");
-    png_out::register_font();
+    plotting::register_font();
     let mpa = 1e-6;
     let right = peaks.iter().map(|p| p.1 + p.2).fold(0.0, f64::max) * mpa * 1.1;
     let top = peaks.iter().map(|p| p.2).fold(0.0, f64::max) * mpa * 1.3;
@@ -113,17 +113,10 @@ fn draw(path: &str, peaks: &[Peak], fit: Option<(f64, f64)>) -> Result<(), Strin
                 .label("envelope τ = c + σ tan φ")
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        plotting::legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
-    png_out::write_png(path, &rgb, SIZE)
+    plotting::write_png(path, &rgb, SIZE)
 }
 
 fn main() -> ExitCode {

@@ -4,7 +4,7 @@
 # and their mean over the row's window, and paired by seed with its sample's baseline
 # (`fdem ensemble --paired-with`, docs/replicas.md §3.2).
 #
-# Usage: examples/paper_modulus_study.sh [ROW ...]      (no ROW: every row)
+# Usage: examples/paper_modulus_study.sh [ROW ... | pareto | bands]   (nothing: every row, both charts)
 #   FDEM=path/to/fdem   the binary (default target/release/fdem)
 #   OUT=folder          where the rows go (default out/paper_modulus), one subfolder per row
 #   N=5                 replicas per row; JOBS=2, THREADS=1 as for `fdem run --jobs --threads`
@@ -24,6 +24,8 @@ small="$here/configs/held_out_148.toml"
 wf0="contact.wall_friction_angle=0"
 # the Fuller curve (percent passing (d/20.5 mm)^0.5, re-based to 0 % at 6.8 mm) in three classes
 fuller="[{d=[0.0135,0.0205],fraction=0.444},{d=[0.010,0.0135],fraction=0.267},{d=[0.0068,0.010],fraction=0.289}]"
+# the paper config's load stage (mass scaling 4, selective mass scaling 0.1, 0.2 m/s, safety 0.6)
+paperload="stage.load.mass_scaling=4;stage.load.selective_mass_scaling=0.1;stage.load.platen_velocity=0.2;stage.load.safety=0.6"
 # the paper's packing procedure as far as it runs (docs/validation/paper_modulus.md, factor i)
 pack="stage.settle.inflation_steps=200;stage.settle.velocity_reset_every=10;stage.settle.local_damping=0"
 # (the paper config has frictionless walls since 2026-12-20: `paper` is the page's "0° walls"
@@ -55,7 +57,13 @@ rows=(
   "small0_k100|$small|0.005,0.01|small0_ref|$wf0;stage.load.mass_scaling=100"
   "small0_q01|$small|0.005,0.01|small0_ref|$wf0;stage.load.selective_mass_scaling=0.1"
   "small0_s025|$small|0.005,0.01|small0_ref|$wf0;stage.load.safety=0.25"
+  "small0_paperload|$small|0.005,0.01|small0_ref|$wf0;$paperload"
 )
+# `pareto`: the run-time-against-error rows and their chart; `bands`: the factor rows of the
+# frictionless smaller sample and their mean curves on one chart (examples/study_plots.rs)
+pareto_rows=(small0_ref small_wf0 small0_v005 small0_v02 small0_v04 small0_k10 small0_k100
+  small0_q01 small0_s025 small0_paperload)
+band_rows=(small_wf0 small0_box24 small0_fuller small0_uniform small0_pack small0_es02)
 
 field() { # field ROW K: the K-th field (1-based) of the row named ROW
   local r
@@ -94,8 +102,28 @@ read_row() {
   done
 }
 
-wanted=("$@")
-[[ ${#wanted[@]} -eq 0 ]] && wanted=("${rows[@]%%|*}")
+plots() { # the two charts, from whichever of their rows have been read
+  cargo build --quiet --release --manifest-path "$here/Cargo.toml" --example study_plots
+  local tool="$here/target/release/examples/study_plots" r args=()
+  if [[ "$1" == pareto ]]; then
+    for r in "${pareto_rows[@]:1}"; do args+=("$r=$out/$r"); done
+    "$tool" pareto "$out/pareto.png" "$out/pareto.csv" window_top "$out/small0_ref" "${args[@]}"
+  else
+    for r in "${band_rows[@]}"; do args+=("$r=$out/$r/window_top_curve.csv"); done
+    "$tool" bands "$out/bands.png" "Frictionless walls, 148 particles: top platen" "${args[@]}"
+  fi
+}
+
+wanted=()
+charts=()
+for w in "$@"; do
+  case "$w" in
+    pareto) wanted+=("${pareto_rows[@]}"); charts+=(pareto) ;;
+    bands) wanted+=("${band_rows[@]}"); charts+=(bands) ;;
+    *) wanted+=("$w") ;;
+  esac
+done
+[[ $# -eq 0 ]] && wanted=("${rows[@]%%|*}") && charts=(pareto bands)
 for row in "${wanted[@]}"; do
   base="$(field "$row" 4)"
   [[ "$base" != "$row" ]] && run_row "$base"
@@ -106,3 +134,4 @@ for row in "${wanted[@]}"; do
   [[ "$base" != "$row" ]] && read_row "$base"
   read_row "$row"
 done
+for c in "${charts[@]}"; do plots "$c"; done

@@ -9,10 +9,13 @@
 //!   packing, e_s = (M_s − M_ref,s) / M_ref,s, with M read from `DIR/NAME.csv` (an `fdem
 //!   ensemble --name NAME` table: the same window and wall for every cell). Per cell: the mean
 //!   of e_s ± its standard error (the bias), the root mean square of e_s (how far one run lands
-//!   from the reference, bias and scatter together: the chart's y axis) and the mean wall time
-//!   of one replica (`total_wall_seconds` of each `summary.json`: the x axis, logarithmic). A
-//!   cell is on the Pareto front when no cheaper cell has a smaller RMS error. The reference
-//!   itself is drawn at its own time with error 0.
+//!   from the reference, bias and scatter together: the chart's y axis) and the run time of one
+//!   replica (the x axis, logarithmic): its work, the triangle-steps Σ steps × triangles over its
+//!   stages (from each `summary.json`), at the median rate (triangle-steps per wall second) of
+//!   all the replicas drawn, since on a shared host the measured time of one run drifts by up to
+//!   2 × while its work does not (the measured mean is in the CSV too). A cell is on the Pareto
+//!   front when no cheaper cell has a smaller RMS error. The reference itself is drawn at its
+//!   own time with error 0.
 //!
 //! `cargo run --release --example study_plots -- pareto out/pareto.png out/pareto.csv w_top \
 //!     out/ref "v = 0.1 m/s=out/base" "v = 0.2 m/s=out/v02"`
@@ -21,8 +24,8 @@ use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 
-#[path = "common/png_out.rs"]
-mod png_out;
+#[path = "common/plotting.rs"]
+mod plotting;
 
 const SIZE: (u32, u32) = (900, 600);
 
@@ -81,9 +84,13 @@ fn read_moduli(path: &str) -> Result<BTreeMap<u64, f64>, String> {
     Ok(out)
 }
 
-/// Mean wall seconds of one replica under `dir` (its `seed_*/summary.json`).
-fn replica_seconds(dir: &str) -> Result<f64, String> {
-    let mut times = Vec::new();
+/// One replica's cost: its triangle-steps (Σ over stages of steps × triangles) and its wall
+/// seconds.
+type Cost = (f64, f64);
+
+/// The costs of the replicas under `dir` (its `seed_*/summary.json`).
+fn replica_costs(dir: &str) -> Result<Vec<Cost>, String> {
+    let mut costs = Vec::new();
     let entries = std::fs::read_dir(dir).map_err(|e| format!("{dir}: {e}"))?;
     for e in entries.flatten() {
         let path = e.path().join("summary.json");
@@ -92,19 +99,36 @@ fn replica_seconds(dir: &str) -> Result<f64, String> {
         };
         let v: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        if let Some(t) = v["total_wall_seconds"].as_f64() {
-            times.push(t);
-        }
+        let (Some(tris), Some(wall)) = (v["triangles"].as_f64(), v["total_wall_seconds"].as_f64())
+        else {
+            continue;
+        };
+        let steps: f64 = v["stages"]
+            .as_array()
+            .map_or(0.0, |a| a.iter().filter_map(|s| s["steps"].as_f64()).sum());
+        costs.push((steps * tris, wall));
     }
-    if times.is_empty() {
-        return Err(format!("{dir}: no replica summary with total_wall_seconds"));
+    if costs.is_empty() {
+        return Err(format!(
+            "{dir}: no replica summary with triangles and total_wall_seconds"
+        ));
     }
-    Ok(times.iter().sum::<f64>() / times.len() as f64)
+    Ok(costs)
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = v.fold((0.0, 0.0), |(s, n), x| (s + x, n + 1.0));
+    sum / n
 }
 
 /// One cell of the Pareto chart.
 struct Cell {
     label: String,
+    /// Mean triangle-steps of one replica.
+    work: f64,
+    /// Mean wall seconds of one replica as measured (noisy on a shared host).
+    seconds: f64,
+    /// `work` at the median rate of all the cells' replicas, in minutes.
     minutes: f64,
     n: usize,
     bias: f64,
@@ -112,11 +136,14 @@ struct Cell {
     rms: f64,
 }
 
+/// The cell `dir` against `reference` (seed → modulus); its rates (triangle-steps per second
+/// of each replica) are appended to `rates`.
 fn cell(
     label: &str,
     dir: &str,
     name: &str,
     reference: &BTreeMap<u64, f64>,
+    rates: &mut Vec<f64>,
 ) -> Result<Cell, String> {
     let m = read_moduli(&format!("{dir}/{name}.csv"))?;
     let e: Vec<f64> = m
@@ -131,9 +158,13 @@ fn cell(
     let n = e.len() as f64;
     let bias = e.iter().sum::<f64>() / n;
     let var = e.iter().map(|x| (x - bias).powi(2)).sum::<f64>() / (n - 1.0);
+    let costs = replica_costs(dir)?;
+    rates.extend(costs.iter().map(|c| c.0 / c.1));
     Ok(Cell {
         label: label.into(),
-        minutes: replica_seconds(dir)? / 60.0,
+        work: mean(costs.iter().map(|c| c.0)),
+        seconds: mean(costs.iter().map(|c| c.1)),
+        minutes: 0.0,
         n: e.len(),
         bias,
         se: (var / n).sqrt(),
@@ -166,25 +197,31 @@ fn pareto(args: &[String]) -> Result<(), String> {
         return Err("pareto OUT.png OUT.csv NAME REF_DIR LABEL=DIR ...".into());
     };
     let reference = read_moduli(&format!("{ref_dir}/{name}.csv"))?;
-    let mut cells = vec![Cell {
-        label: "reference".into(),
-        minutes: replica_seconds(ref_dir)? / 60.0,
-        n: reference.len(),
-        bias: 0.0,
-        se: 0.0,
-        rms: 0.0,
-    }];
+    let mut rates = Vec::new();
+    let mut cells = vec![cell("reference", ref_dir, name, &reference, &mut rates)?];
     for a in rest {
         let (label, dir) = labelled(a)?;
-        cells.push(cell(label, dir, name, &reference)?);
+        cells.push(cell(label, dir, name, &reference, &mut rates)?);
     }
+    // run time from the work at one rate: the shared host's speed drifts, the work does not
+    rates.sort_by(f64::total_cmp);
+    let rate = rates[rates.len() / 2];
+    for c in &mut cells {
+        c.minutes = c.work / rate / 60.0;
+    }
+    println!(
+        "median rate {rate:.3e} triangle-steps/s over {} replicas",
+        rates.len()
+    );
     let on_front = front(&cells);
-    let mut table = String::from("label,minutes_per_replica,n,bias,bias_se,rms_error,on_front\n");
+    let mut table = String::from(
+        "label,triangle_steps,minutes_at_median_rate,measured_seconds,n,bias,bias_se,rms_error,on_front\n",
+    );
     for (i, c) in cells.iter().enumerate() {
         let f = on_front.contains(&i);
         table += &format!(
-            "{},{:.3},{},{:.5},{:.5},{:.5},{f}\n",
-            c.label, c.minutes, c.n, c.bias, c.se, c.rms
+            "{},{:.4e},{:.3},{:.1},{},{:.5},{:.5},{:.5},{f}\n",
+            c.label, c.work, c.minutes, c.seconds, c.n, c.bias, c.se, c.rms
         );
         println!(
             "{:<28} {:>7.2} min  bias {:+6.1} % ± {:4.1}  rms {:5.1} %{}",
@@ -202,7 +239,7 @@ fn pareto(args: &[String]) -> Result<(), String> {
 
 fn draw_pareto(path: &str, cells: &[Cell], on_front: &[usize]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{path}: {e}");
-    png_out::register_font();
+    plotting::register_font();
     let tmin = cells
         .iter()
         .map(|c| c.minutes)
@@ -225,7 +262,7 @@ fn draw_pareto(path: &str, cells: &[Cell], on_front: &[usize]) -> Result<(), Str
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_desc("Wall time of one replica, one core (min)")
+            .x_desc("Run time of one replica, one core, at the median rate (min)")
             .y_desc("RMS relative error of the modulus (%)")
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 18))
@@ -253,17 +290,10 @@ fn draw_pareto(path: &str, cells: &[Cell], on_front: &[usize]) -> Result<(), Str
                 .draw_series(std::iter::once(text))
                 .map_err(|e| err(&e))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        plotting::legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
-    png_out::write_png(path, &rgb, SIZE)
+    plotting::write_png(path, &rgb, SIZE)
 }
 
 fn bands(args: &[String]) -> Result<(), String> {
@@ -279,7 +309,7 @@ fn bands(args: &[String]) -> Result<(), String> {
         return Err("bands: no LABEL=CURVE.csv".into());
     }
     let err = |e: &dyn std::fmt::Display| format!("{png}: {e}");
-    png_out::register_font();
+    plotting::register_font();
     let all = || curves.iter().flat_map(|c| c.1.iter());
     let xmax = all().map(|r| r.0).fold(0.0, f64::max) * 100.0;
     let ymax = all().map(|r| r.1 + r.2).fold(0.0, f64::max) * 1e-6 * 1.05;
@@ -329,17 +359,10 @@ fn bands(args: &[String]) -> Result<(), String> {
                     PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| err(&e))?;
+        plotting::legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
-    png_out::write_png(png, &rgb, SIZE)
+    plotting::write_png(png, &rgb, SIZE)
 }
 
 fn main() -> ExitCode {

@@ -1,5 +1,8 @@
-//! What the plotting examples share: the bundled font and writing an RGB buffer as a PNG.
+//! What the plotting examples share: the bundled font, the legend box, and writing an RGB
+//! buffer as a PNG.
 
+use plotters::coord::CoordTranslate;
+use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
@@ -22,4 +25,19 @@ pub fn write_png(path: &str, rgb: &[u8], size: (u32, u32)) -> Result<(), String>
         w.finish().map_err(|e| err(&e))?;
     }
     std::fs::write(path, png).map_err(|e| err(&e))
+}
+
+/// Draws the series labels in a white box with a black border at `position`.
+pub fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())
 }
