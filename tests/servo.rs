@@ -26,29 +26,12 @@ fn block_case(extra_output: &str) -> String {
     )
 }
 
-fn read(d: &Dir, out: &str, f: &str) -> Vec<u8> {
-    std::fs::read(d.path().join(out).join(f)).unwrap_or_else(|e| panic!("{out}/{f}: {e}"))
-}
-
-fn run(d: &Dir, out: &str, threads: &str) {
-    let o = d.fdem(&[
-        "run",
-        "case.toml",
-        "--quiet",
-        "--threads",
-        threads,
-        "--output",
-        out,
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-}
-
 #[test]
 fn biaxial_consolidates_then_shears_at_the_confining_stress() {
     let d = Dir::new();
     d.write("case.toml", &block_case(""));
-    run(&d, "a", "1");
-    let csv = String::from_utf8(read(&d, "a", "biaxial.csv")).unwrap();
+    d.run_ok("case.toml", "a", "1");
+    let csv = String::from_utf8(d.read("a", "biaxial.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
@@ -77,7 +60,7 @@ fn biaxial_consolidates_then_shears_at_the_confining_stress() {
     );
     assert!((last[5] - 1e6).abs() < 0.05e6, "{last:?}");
     assert!((last[6] - (last[4] - last[5])).abs() <= 1e-9 * last[4]);
-    let s: serde_json::Value = serde_json::from_slice(&read(&d, "a", "summary.json")).unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&d.read("a", "summary.json")).unwrap();
     let st = &s["stages"][0];
     assert_eq!(st["kind"], "biaxial");
     assert!(st["consolidation_steps"].as_u64().unwrap() > 0);
@@ -91,10 +74,10 @@ fn biaxial_consolidates_then_shears_at_the_confining_stress() {
 fn biaxial_outputs_do_not_depend_on_the_threads() {
     let d = Dir::new();
     d.write("case.toml", &block_case(""));
-    run(&d, "one", "1");
-    run(&d, "two", "2");
+    d.run_ok("case.toml", "one", "1");
+    d.run_ok("case.toml", "two", "2");
     for f in ["biaxial.csv", "energy.csv"] {
-        assert!(read(&d, "one", f) == read(&d, "two", f), "{f} differs");
+        assert!(d.read("one", f) == d.read("two", f), "{f} differs");
     }
 }
 
@@ -102,33 +85,14 @@ fn biaxial_outputs_do_not_depend_on_the_threads() {
 fn biaxial_resumes_identically_in_both_phases() {
     let d = Dir::new();
     d.write("case.toml", &block_case("checkpoint_every = 3000\n"));
-    run(&d, "full", "1");
+    d.run_ok("case.toml", "full", "1");
     // 2000: consolidating; 9000: shearing
-    for at in [2000, 9000] {
-        let cut = format!("cut{at}");
-        assert!(d.run_interrupted("case.toml", &cut, at), "ends interrupted");
-        let o = d.fdem(&["run", "case.toml", "--quiet", "--output", &cut, "--resume"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        for f in ["biaxial.csv", "energy.csv"] {
-            assert!(
-                read(&d, "full", f) == read(&d, &cut, f),
-                "{f} differs after a cut at {at}"
-            );
-        }
-    }
-}
-
-/// `fdem check` on `text` exits 2 with a message holding every `expect`, no panic.
-fn refused(text: &str, expect: &[&str]) {
-    let d = Dir::new();
-    d.write("case.toml", text);
-    let o = d.fdem(&["check", "case.toml"]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{expect:?}: {err}");
-    for e in expect {
-        assert!(err.contains(e), "message {err:?} lacks {e:?}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
+    d.assert_resumes_identically(
+        "case.toml",
+        "full",
+        &[2000, 9000],
+        &["biaxial.csv", "energy.csv"],
+    );
 }
 
 #[test]

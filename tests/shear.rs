@@ -32,23 +32,6 @@ fn block_case(extra_output: &str) -> String {
     )
 }
 
-fn read(d: &Dir, out: &str, f: &str) -> Vec<u8> {
-    std::fs::read(d.path().join(out).join(f)).unwrap_or_else(|e| panic!("{out}/{f}: {e}"))
-}
-
-fn run(d: &Dir, case: &str, out: &str, threads: &str) {
-    let o = d.fdem(&[
-        "run",
-        case,
-        "--quiet",
-        "--threads",
-        threads,
-        "--output",
-        out,
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-}
-
 fn rows(csv: &str) -> Vec<Vec<f64>> {
     csv.lines()
         .skip(1)
@@ -60,8 +43,8 @@ fn rows(csv: &str) -> Vec<Vec<f64>> {
 fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
     let d = Dir::new();
     d.write("case.toml", &block_case(""));
-    run(&d, "case.toml", "a", "1");
-    let csv = String::from_utf8(read(&d, "a", "shear.csv")).unwrap();
+    d.run_ok("case.toml", "a", "1");
+    let csv = String::from_utf8(d.read("a", "shear.csv")).unwrap();
     assert_eq!(
         csv.lines().next(),
         Some("step,time,shear_displacement,shear_stress,normal_stress,normal_displacement")
@@ -84,7 +67,7 @@ fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
     let last = rows.last().unwrap();
     assert!(last[2] >= 5e-5, "{last:?}");
     assert!((last[3] / last[4] / mu() - 1.0).abs() < 0.01, "{last:?}");
-    let s: serde_json::Value = serde_json::from_slice(&read(&d, "a", "summary.json")).unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&d.read("a", "summary.json")).unwrap();
     let st = &s["stages"][0];
     assert_eq!(st["kind"], "shear");
     assert_eq!(st["ended_by"], "until_displacement");
@@ -104,10 +87,10 @@ fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
 fn shear_outputs_do_not_depend_on_the_threads() {
     let d = Dir::new();
     d.write("case.toml", &block_case(""));
-    run(&d, "case.toml", "one", "1");
-    run(&d, "case.toml", "two", "2");
+    d.run_ok("case.toml", "one", "1");
+    d.run_ok("case.toml", "two", "2");
     for f in ["shear.csv", "energy.csv"] {
-        assert!(read(&d, "one", f) == read(&d, "two", f), "{f} differs");
+        assert!(d.read("one", f) == d.read("two", f), "{f} differs");
     }
 }
 
@@ -115,8 +98,8 @@ fn shear_outputs_do_not_depend_on_the_threads() {
 fn shear_resumes_identically_in_both_phases() {
     let d = Dir::new();
     d.write("case.toml", &block_case("checkpoint_every = 2000\n"));
-    run(&d, "case.toml", "full", "1");
-    let s: serde_json::Value = serde_json::from_slice(&read(&d, "full", "summary.json")).unwrap();
+    d.run_ok("case.toml", "full", "1");
+    let s: serde_json::Value = serde_json::from_slice(&d.read("full", "summary.json")).unwrap();
     let consolidation = s["stages"][0]["consolidation_steps"].as_u64().unwrap();
     let steps = s["stages"][0]["steps"].as_u64().unwrap();
     assert!(
@@ -124,31 +107,8 @@ fn shear_resumes_identically_in_both_phases() {
         "{consolidation} {steps}"
     );
     // one cut while consolidating, one while shearing
-    for at in [consolidation / 2, (consolidation + steps) / 2] {
-        let cut = format!("cut{at}");
-        assert!(d.run_interrupted("case.toml", &cut, at), "ends interrupted");
-        let o = d.fdem(&["run", "case.toml", "--quiet", "--output", &cut, "--resume"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        for f in ["shear.csv", "energy.csv"] {
-            assert!(
-                read(&d, "full", f) == read(&d, &cut, f),
-                "{f} differs after a cut at {at}"
-            );
-        }
-    }
-}
-
-/// `fdem check` on `text` exits 2 with a message holding every `expect`, no panic.
-fn refused(text: &str, expect: &[&str]) {
-    let d = Dir::new();
-    d.write("case.toml", text);
-    let o = d.fdem(&["check", "case.toml"]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{expect:?}: {err}");
-    for e in expect {
-        assert!(err.contains(e), "message {err:?} lacks {e:?}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
+    let cuts = [consolidation / 2, (consolidation + steps) / 2];
+    d.assert_resumes_identically("case.toml", "full", &cuts, &["shear.csv", "energy.csv"]);
 }
 
 /// A small generated sample in `container` with one stage of `kind` (and its `keys`).
@@ -259,7 +219,7 @@ fn granular_direct_shear_consolidates_dilates_and_mobilises_friction() {
         "sample.box=[0.05, 0.05]",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let csv = String::from_utf8(read(&d, "g", "shear.csv")).unwrap();
+    let csv = String::from_utf8(d.read("g", "shear.csv")).unwrap();
     let rows = rows(&csv);
     assert!(rows.len() > 5, "{} rows", rows.len());
     assert_eq!(rows[0][2], 0.0);
@@ -270,7 +230,7 @@ fn granular_direct_shear_consolidates_dilates_and_mobilises_friction() {
         "{:?}",
         rows[0]
     );
-    let s: serde_json::Value = serde_json::from_slice(&read(&d, "g", "summary.json")).unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&d.read("g", "summary.json")).unwrap();
     let st = &s["stages"][2];
     assert_eq!(st["kind"], "shear");
     assert_eq!(st["ended_by"], "until_displacement");

@@ -52,6 +52,41 @@ impl Dir {
             .install(|| fdem::protocol::run_case(&case, &opts));
         matches!(r, Err(fdem::error::Failure::Interrupted))
     }
+    /// The bytes of `output/file` in this folder.
+    pub fn read(&self, output: &str, file: &str) -> Vec<u8> {
+        std::fs::read(self.path().join(output).join(file))
+            .unwrap_or_else(|e| panic!("{output}/{file}: {e}"))
+    }
+    /// `fdem run CASE --quiet --threads THREADS --output OUTPUT`, which must succeed.
+    pub fn run_ok(&self, case: &str, output: &str, threads: &str) {
+        let o = self.fdem(&[
+            "run",
+            case,
+            "--quiet",
+            "--threads",
+            threads,
+            "--output",
+            output,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    /// Cuts `case` at each global step of `cuts` (as Ctrl-C would), resumes it with `--resume`
+    /// and asserts that every file of `files` is byte-identical to the uninterrupted run in
+    /// `full`.
+    pub fn assert_resumes_identically(&self, case: &str, full: &str, cuts: &[u64], files: &[&str]) {
+        for &at in cuts {
+            let cut = format!("cut{at}");
+            assert!(self.run_interrupted(case, &cut, at), "ends interrupted");
+            let o = self.fdem(&["run", case, "--quiet", "--output", &cut, "--resume"]);
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+            for f in files {
+                assert!(
+                    self.read(full, f) == self.read(&cut, f),
+                    "{f} differs after a cut at {at}"
+                );
+            }
+        }
+    }
     /// Every file under the folder except the named case files, relative.
     pub fn files(&self) -> Vec<String> {
         let mut out = Vec::new();
@@ -118,4 +153,17 @@ pub fn strip_timings(v: &mut serde_json::Value, extra: &[&str]) {
     } else if let Some(a) = v.as_array_mut() {
         a.iter_mut().for_each(|x| strip_timings(x, extra));
     }
+}
+
+/// `fdem check` on the case `text` exits 2 with a message holding every `expect`, no panic.
+pub fn refused(text: &str, expect: &[&str]) {
+    let d = Dir::new();
+    d.write("case.toml", text);
+    let o = d.fdem(&["check", "case.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{expect:?}: {err}");
+    for e in expect {
+        assert!(err.contains(e), "message {err:?} lacks {e:?}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
 }
