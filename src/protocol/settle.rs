@@ -151,8 +151,13 @@ impl Protocol for Settle {
         if let Some((scale, _)) = self.growth {
             let porosity = case.sample.as_ref().map_or(f64::NAN, |sp| sp.porosity);
             let reached = 1.0 - (1.0 - porosity) * scale * scale;
+            // as many decimals as tell the figures from their targets (99.96 %, not 100.0 %)
+            let (dp, dn) = (
+                decimals_apart(100.0 * scale, 100.0, 1),
+                decimals_apart(reached, porosity, 3),
+            );
             let msg = format!(
-                "the particles reached only {:.1} % of their inflated size in max_steps = {} steps, a porosity of {reached:.3} instead of {porosity:.3} (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps, or ask for a larger porosity if the packing has jammed",
+                "the particles reached only {:.dp$} % of their inflated size in max_steps = {} steps, a porosity of {reached:.dn$} instead of {porosity:.dn$} (growth pauses while overlaps are deeper than {GROWTH_PAUSE_DEPTH} of the element altitude); raise max_steps, or ask for a larger porosity if the packing has jammed",
                 100.0 * scale,
                 cx.stage.max_steps,
             );
@@ -167,5 +172,32 @@ impl Protocol for Settle {
                 .map(|sp| checks::porosity(s, sp.width * sp.height)),
         });
         Ok(())
+    }
+}
+
+/// The decimals that print `a` and `b` apart (at least `min`, at most 12): 99.96 against 100
+/// needs 2, 0.20029 against 0.2 needs 4.
+fn decimals_apart(a: f64, b: f64, min: usize) -> usize {
+    let d = (a - b).abs();
+    if !(d.is_finite() && d > 0.0) {
+        return min;
+    }
+    ((-d.log10()).ceil().max(0.0) as usize + 1).clamp(min, 12)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn figures_short_of_their_target_are_printed_apart_from_it() {
+        let show = |a: f64, b: f64, min: usize| {
+            let d = super::decimals_apart(a, b, min);
+            (format!("{a:.d$}"), format!("{b:.d$}"))
+        };
+        let (a, b) = show(99.963, 100.0, 1);
+        assert!(a != b && a.starts_with("99.96"), "{a} {b}");
+        let (a, b) = show(0.20029, 0.2, 3);
+        assert!(a != b, "{a} {b}");
+        assert_eq!(show(61.6, 100.0, 1).0, "61.6");
+        assert_eq!(super::decimals_apart(0.5, 0.5, 3), 3);
     }
 }
