@@ -26,6 +26,8 @@ wf0="contact.wall_friction_angle=0"
 fuller="[{d=[0.0135,0.0205],fraction=0.444},{d=[0.010,0.0135],fraction=0.267},{d=[0.0068,0.010],fraction=0.289}]"
 # the paper config's load stage (mass scaling 4, selective mass scaling 0.1, 0.2 m/s, safety 0.6)
 paperload="stage.load.mass_scaling=4;stage.load.selective_mass_scaling=0.1;stage.load.platen_velocity=0.2;stage.load.safety=0.6"
+# the load to 2.5 % (the paper's strain)
+L="stage.load.until_strain=0.025"
 # the paper's packing procedure as far as it runs (docs/validation/paper_modulus.md, factor i)
 pack="stage.settle.inflation_steps=200;stage.settle.velocity_reset_every=10;stage.settle.local_damping=0"
 # (the paper config has frictionless walls since 2026-12-20: `paper` is the page's "0° walls"
@@ -54,15 +56,19 @@ rows=(
   "small0_v02|$small|0.005,0.01|small0_ref|$wf0;stage.load.platen_velocity=0.2"
   "small0_v04|$small|0.005,0.01|small0_ref|$wf0;stage.load.platen_velocity=0.4"
   "small0_k10|$small|0.005,0.01|small0_ref|$wf0;stage.load.mass_scaling=10"
-  "small0_k100|$small|0.005,0.01|small0_ref|$wf0;stage.load.mass_scaling=100"
   "small0_q01|$small|0.005,0.01|small0_ref|$wf0;stage.load.selective_mass_scaling=0.1"
-  "small0_s025|$small|0.005,0.01|small0_ref|$wf0;stage.load.safety=0.25"
-  "small0_paperload|$small|0.005,0.01|small0_ref|$wf0;$paperload"
+  # run time against error under the paper's protocol: to 2.5 %, read over 1-2.5 % (after the
+  # seating), against the reference at 0.05 m/s
+  "small0_L_ref|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.05"
+  "small0_L_v01|$small|0.01,0.025|small0_L_ref|$wf0;$L"
+  "small0_L_v02|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.2"
+  "small0_L_v04|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.4"
+  "small0_L_s09|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.safety=0.9"
+  "small0_L_paperload|$small|0.01,0.025|small0_L_ref|$wf0;$L;$paperload"
 )
 # `pareto`: the run-time-against-error rows and their chart; `bands`: the factor rows of the
 # frictionless smaller sample and their mean curves on one chart (examples/study_plots.rs)
-pareto_rows=(small0_ref small_wf0 small0_v005 small0_v02 small0_v04 small0_k10 small0_k100
-  small0_q01 small0_s025 small0_paperload)
+pareto_rows=(small0_L_ref small0_L_v01 small0_L_v02 small0_L_v04 small0_L_s09 small0_L_paperload)
 band_rows=(small_wf0 small0_box24 small0_fuller small0_uniform small0_pack small0_es02)
 
 field() { # field ROW K: the K-th field (1-based) of the row named ROW
@@ -107,7 +113,7 @@ plots() { # the two charts, from whichever of their rows have been read
   local tool="$here/target/release/examples/study_plots" r args=()
   if [[ "$1" == pareto ]]; then
     for r in "${pareto_rows[@]:1}"; do args+=("$r=$out/$r"); done
-    "$tool" pareto "$out/pareto.png" "$out/pareto.csv" window_top "$out/small0_ref" "${args[@]}"
+    "$tool" pareto "$out/pareto.png" "$out/pareto.csv" window_top "$out/${pareto_rows[0]}" "${args[@]}"
   else
     for r in "${band_rows[@]}"; do args+=("$r=$out/$r/window_top_curve.csv"); done
     "$tool" bands "$out/bands.png" "Frictionless walls, 148 particles: top platen" "${args[@]}"

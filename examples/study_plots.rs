@@ -5,9 +5,10 @@
 //!   band mean ± SE (the `NAME_curve.csv` of `fdem ensemble`: strain, mean, sd, se, n), on one
 //!   chart; strain as %, stress in MPa.
 //! - `pareto OUT.png OUT.csv NAME REF_DIR LABEL=DIR ...`: run time against error. For every cell
-//!   DIR and seed s, the relative error of its modulus against the reference cell's on the same
-//!   packing, e_s = (M_s − M_ref,s) / M_ref,s, with M read from `DIR/NAME.csv` (an `fdem
-//!   ensemble --name NAME` table: the same window and wall for every cell). Per cell: the mean
+//!   DIR and seed s, the error of its modulus against the reference cell's on the same packing,
+//!   relative to the reference's mean, e_s = (M_s − M_ref,s) / M̄_ref (a packing whose reference
+//!   modulus is near zero would make M_ref,s a useless divisor), with M read from `DIR/NAME.csv`
+//!   (an `fdem ensemble --name NAME` table: the same window and wall for every cell). Per cell: the mean
 //!   of e_s ± its standard error (the bias), the root mean square of e_s (how far one run lands
 //!   from the reference, bias and scatter together: the chart's y axis) and the run time of one
 //!   replica (the x axis, logarithmic): its work, the triangle-steps Σ steps × triangles over its
@@ -146,9 +147,10 @@ fn cell(
     rates: &mut Vec<f64>,
 ) -> Result<Cell, String> {
     let m = read_moduli(&format!("{dir}/{name}.csv"))?;
+    let scale = mean(reference.values().copied());
     let e: Vec<f64> = m
         .iter()
-        .filter_map(|(s, v)| reference.get(s).map(|r| (v - r) / r))
+        .filter_map(|(s, v)| reference.get(s).map(|r| (v - r) / scale))
         .collect();
     if e.len() < 2 {
         return Err(format!(
@@ -263,7 +265,7 @@ fn draw_pareto(path: &str, cells: &[Cell], on_front: &[usize]) -> Result<(), Str
         chart
             .configure_mesh()
             .x_desc("Run time of one replica, one core, at the median rate (min)")
-            .y_desc("RMS relative error of the modulus (%)")
+            .y_desc("RMS error of the modulus (% of the reference)")
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(RGBColor(235, 235, 235))
