@@ -63,7 +63,7 @@ rows=(
   "small0_L_v01|$small|0.01,0.025|small0_L_ref|$wf0;$L"
   "small0_L_v02|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.2"
   "small0_L_v04|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.4"
-  "small0_L_s09|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.safety=0.9"
+  "small0_L_s09|$small|0.01,0.025|small0_L_ref|$wf0;$L;stage.load.platen_velocity=0.2;stage.load.safety=0.9"
   "small0_L_paperload|$small|0.01,0.025|small0_L_ref|$wf0;$L;$paperload"
 )
 # `pareto`: the run-time-against-error rows and their chart; `bands`: the factor rows of the
