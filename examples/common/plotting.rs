@@ -20,6 +20,7 @@ pub fn write_png(path: &str, rgb: &[u8], size: (u32, u32)) -> Result<(), String>
         let mut enc = png::Encoder::new(&mut png, size.0, size.1);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
         let mut w = enc.write_header().map_err(|e| err(&e))?;
         w.write_image_data(rgb).map_err(|e| err(&e))?;
         w.finish().map_err(|e| err(&e))?;
