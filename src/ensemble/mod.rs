@@ -195,19 +195,17 @@ fn read_replica(
         });
     }
     // one parse serves the refit and the curve of the refitted wall
-    let refitted = match (&text, refit) {
-        (Some(t), Some(p)) if compress == 1 => Some((refit::rows(t).map_err(at_line)?, p)),
+    let rows = match (&text, refit) {
+        (Some(t), Some(_)) if compress == 1 => Some(refit::rows(t).map_err(at_line)?),
         _ => None,
     };
-    let points = match (&refitted, &text) {
-        (Some((rows, p)), _) => refit::wall_curve(rows, *p),
-        (None, Some(t)) => curve::parse(t).map_err(at_line)?,
-        (None, None) => Vec::new(),
+    let points = match (&rows, refit, &text) {
+        (Some(rows), Some(p), _) => refit::wall_curve(rows, p),
+        (_, _, Some(t)) => curve::parse(t).map_err(at_line)?,
+        _ => Vec::new(),
     };
-    if refit.is_some() {
-        let fitted = refitted
-            .as_ref()
-            .map_or([None; 3], |(rows, p)| refit::refit(rows, *p));
+    if let Some(p) = refit {
+        let fitted = rows.as_deref().map_or([None; 3], |r| refit::refit(r, p));
         let names = quantities();
         for (key, v) in refit::REFITTED.into_iter().zip(fitted) {
             let i = names.iter().position(|q| *q == key);

@@ -175,8 +175,8 @@ impl Protocol for Settle {
     }
 }
 
-/// The decimals that print `a` and `b` apart (at least `min`, at most 12): 99.96 against 100
-/// needs 2, 0.20029 against 0.2 needs 4.
+/// The decimals that print `a` and `b` apart: one more than the place of their first
+/// difference (99.963 against 100: 3; 0.20029 against 0.2: 5), at least `min`, at most 12.
 fn decimals_apart(a: f64, b: f64, min: usize) -> usize {
     let d = (a - b).abs();
     if !(d.is_finite() && d > 0.0) {
