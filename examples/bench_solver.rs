@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release --example bench_solver -- [PACK_STEPS [TIMED_STEPS [POROSITY]]]
 //!     [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2]
-//!     [--rounds R]
+//!     [--rounds R] [--dt DT]
 //! ```
 //!
 //! Default (self-packing): the sample is first packed as the settle stage packs it (untimed:
@@ -22,7 +22,8 @@
 //! and Munjiza's potential, as in the compress stage. With `--rounds R` the timed steps are run in
 //! R rounds, the thread counts taking turns (1, 2, 1, 2, ...), each on its own copy of the state;
 //! the figures are then the medians over the rounds, and the speed-up the median of the ratios of
-//! neighbouring rounds, which a shared machine's drifting load disturbs far less.
+//! neighbouring rounds, which a shared machine's drifting load disturbs far less. `--dt DT` steps
+//! with a shorter Δt than the stage's own (a comparison with a peer code at its Δt).
 
 use fdem::solver::{Solver, StepSettings};
 use std::path::{Path, PathBuf};
@@ -37,13 +38,14 @@ struct Args {
     sets: Vec<String>,
     threads: Vec<usize>,
     rounds: usize,
+    dt: Option<f64>,
 }
 
 fn usage(msg: &str) -> ! {
     eprintln!(
         "bench_solver: {msg}\nusage: bench_solver [PACK_STEPS [TIMED_STEPS [POROSITY]]] \
          [--checkpoint DIR_OR_FILE] [--config CASE.toml] [--set KEY=VALUE]... [--threads 1,2] \
-         [--rounds R]"
+         [--rounds R] [--dt DT]"
     );
     std::process::exit(2)
 }
@@ -59,6 +61,7 @@ fn parse() -> Args {
         sets: Vec::new(),
         threads: vec![1, 2],
         rounds: 1,
+        dt: None,
     };
     let mut positional = 0;
     let mut it = std::env::args().skip(1);
@@ -83,6 +86,15 @@ fn parse() -> Args {
                     .ok()
                     .filter(|&r| r > 0)
                     .unwrap_or_else(|| usage("bad --rounds"))
+            }
+            "--dt" => {
+                a.dt = Some(
+                    value("--dt")
+                        .parse()
+                        .ok()
+                        .filter(|&d: &f64| d > 0.0 && d.is_finite())
+                        .unwrap_or_else(|| usage("bad --dt")),
+                )
             }
             _ if arg.starts_with("--") => usage(&format!("unknown option {arg}")),
             _ => {
@@ -142,6 +154,18 @@ fn main() {
             let (_, dt) = pack(&mut s, &case, args.pack_steps);
             (dt, [0.0, -9.81])
         }
+    };
+    // `--dt`: a shorter step than the stage's own (e.g. a peer code's, for a comparison at
+    // equal Δt); a longer one would step past the stage's stability estimate
+    let dt = match args.dt {
+        Some(d) if d > dt => usage(&format!(
+            "--dt {d:e} s is above the stage's own step {dt:e} s"
+        )),
+        Some(d) => {
+            println!("time step {d:e} s (--dt; the stage's own: {dt:e} s)");
+            d
+        }
+        None => dt,
     };
     pair_census(&s, dt);
     let set = StepSettings {

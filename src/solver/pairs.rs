@@ -74,6 +74,7 @@ impl PairPass<'_> {
                 if p.near {
                     self.scalar(p, o);
                     pc.push(p, &o.out);
+                    *o = o.forces_if_touching();
                 }
             }
         } else {
@@ -133,7 +134,8 @@ impl PairPass<'_> {
                     fa: r.fa[l],
                     fb: r.fb[l],
                     out: r.out[l],
-                };
+                }
+                .forces_if_touching();
             }
         }
         pc.pass = pass;
@@ -259,16 +261,16 @@ pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items
     }
 }
 
-/// The force of contact slot `item` (see [`contact_lists`]) when its pair touches.
+/// The force of contact slot `item` (see [`contact_lists`]): +0 unless its pair touches
+/// ([`PairResult::forces_if_touching`]), so the node pass adds every slot without a branch (a
+/// sum that starts at +0 never holds −0, and adding +0 leaves it unchanged).
 #[inline]
-pub(crate) fn slot_force(outs: &[PairResult], item: u32) -> Option<Vec2> {
+pub(crate) fn slot_force(outs: &[PairResult], item: u32) -> Vec2 {
     let r = &outs[item as usize / 6];
     let s = item as usize % 6;
-    r.out.touching.then(|| {
-        if s.is_multiple_of(2) {
-            r.fa[s / 2]
-        } else {
-            r.fb[s / 2]
-        }
-    })
+    if s.is_multiple_of(2) {
+        r.fa[s / 2]
+    } else {
+        r.fb[s / 2]
+    }
 }

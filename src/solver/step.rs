@@ -5,8 +5,9 @@
 //!    the few pair chunks fill the gaps of the element chunks; the pairs in `pairs.rs`). Every
 //!    item writes its own slot.
 //! 2. **nodes** — per node chunk: the element forces are gathered (CSR, active-element order),
-//!    the touching pairs' forces from their slots (CSR of the near pairs, pair order), and the
-//!    node is integrated.
+//!    the near pairs' forces from their slots (CSR of the near pairs, pair order; a pair that
+//!    does not touch holds +0 there, so every slot is added without a branch), and the node is
+//!    integrated.
 //!
 //! Two fork-joins per step (plus those of a detection) and no serial scatter. Each node's force
 //! is summed in exactly the order of the serial loops (element forces by ascending element, then
@@ -45,6 +46,21 @@ pub struct PairResult {
 }
 
 impl PairResult {
+    /// The result with its nodal forces replaced by +0 when the pair does not touch (what the
+    /// kernels leave in a pair's slot; the node pass adds every near pair's forces).
+    #[inline]
+    pub(crate) fn forces_if_touching(self) -> PairResult {
+        if self.out.touching {
+            self
+        } else {
+            PairResult {
+                fa: [[0.0; 2]; 3],
+                fb: [[0.0; 2]; 3],
+                out: self.out,
+            }
+        }
+    }
+
     /// Every float +0 and not touching: what a detection writes (`Default`), bit for bit.
     pub fn is_blank(&self) -> bool {
         let o = &self.out;
@@ -406,10 +422,9 @@ impl Solver {
                         let t1 = Instant::now();
                         for (k, f) in fs.iter_mut().enumerate() {
                             let n = base + k;
+                            // +0 from the pairs not touching: no branch to mispredict
                             for &it in &citems[cptr[n] as usize..cptr[n + 1] as usize] {
-                                if let Some(g) = super::pairs::slot_force(outs, it) {
-                                    acc(f, g);
-                                }
+                                acc(f, super::pairs::slot_force(outs, it));
                             }
                         }
                         let t2 = Instant::now();
