@@ -556,3 +556,26 @@ fn tangential_model_is_checked() {
         &["contact.tangential_model", "\"cundall\"", "\"y2d\""],
     );
 }
+
+/// A folder that another fdem run is writing (its lock file held locked, here by the test) is
+/// refused with exit 2, naming the key and the remedy, and nothing is written there; once the
+/// lock is released the same command runs.
+#[test]
+fn an_output_folder_another_run_is_writing_is_refused() {
+    let d = Dir::new();
+    d.write("case.toml", SMALL_SAMPLE);
+    std::fs::create_dir(d.path().join("out")).unwrap();
+    let held = std::fs::File::create(d.path().join("out/.fdem.lock")).unwrap();
+    held.lock().unwrap();
+    let o = d.fdem(&["generate", "case.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for w in ["run.output", "another fdem run", "--output"] {
+        assert!(err.contains(w), "message {err:?} lacks {w:?}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(d.files(), ["case.toml", "out/.fdem.lock"]);
+    drop(held);
+    let o = d.fdem(&["generate", "case.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

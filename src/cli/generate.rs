@@ -12,7 +12,7 @@ pub fn generate(args: &CaseArgs) -> Result<(), Failure> {
     let case = load_case(args)?;
     let t0 = Instant::now();
     let scene = thread_pool(case.run.threads).install(|| scene::build(&case))?;
-    io::prepare_output(&case)?;
+    let _lock = io::prepare_output(&case)?;
     io::sample::write(&case, &scene)?;
     let mut summary = Summary::head(&case, &scene);
     summary.generate_wall_seconds = Some(t0.elapsed().as_secs_f64());

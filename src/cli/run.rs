@@ -158,7 +158,8 @@ fn seeds(base: &Case, n: u64) -> Result<Vec<u64>, Failure> {
 fn replicas(base: &Case, n: u64, jobs: u64, args: &CaseArgs) -> Result<(), Failure> {
     let (quiet, out) = (args.quiet, base.run.output.clone());
     let seeds = seeds(base, n)?;
-    crate::io::prepare_output(base)?;
+    // the ensemble folder stays locked while its replicas (each locking its own) run
+    let _lock = crate::io::prepare_output(base)?;
     let jobs = jobs.min(n) as usize;
     let threads = threads_per_replica(base.run.threads, jobs);
     let mut todo = Vec::new();

@@ -76,7 +76,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     } else {
         None
     };
-    io::prepare_output(case)?;
+    let _lock = io::prepare_output(case)?; // held to the end of the run
     io::sample::write(case, &scene)?;
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
     let mut ctx = stage::Context {
