@@ -28,6 +28,11 @@ fn processor_check() {
 fn run() {
     // An internal error must still read as an error, not as a backtrace dump.
     std::panic::set_hook(Box::new(|info| {
+        if reader_gone(info) {
+            // `fdem check case.toml | head`: the reader closed the pipe. Stop quietly, with the
+            // status a process stopped by SIGPIPE has in a shell (128 + 13), as other tools do.
+            std::process::exit(141);
+        }
         eprintln!("fdem: internal error: {info}. Please report this with the case file.");
     }));
     let cli = fdem::cli::Cli::parse();
@@ -38,4 +43,16 @@ fn run() {
             std::process::exit(e.exit_code());
         }
     }
+}
+
+/// Whether a panic is `println!` failing because stdout is a pipe whose reader has gone (Rust
+/// ignores SIGPIPE, so the write fails with EPIPE and `println!` panics with this message).
+fn reader_gone(info: &std::panic::PanicHookInfo) -> bool {
+    let payload = info.payload();
+    let text = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or("");
+    text.starts_with("failed printing to stdout") && text.contains("Broken pipe")
 }

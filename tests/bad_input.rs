@@ -579,3 +579,32 @@ fn an_output_folder_another_run_is_writing_is_refused() {
     let o = d.fdem(&["generate", "case.toml"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// `fdem check case.toml | head -1`: when the reader of stdout has gone, fdem stops quietly (the
+/// status 141 of a process stopped by SIGPIPE, or 0 if it had written everything before the
+/// reader left), never with an internal error.
+#[test]
+fn a_closed_stdout_pipe_stops_quietly() {
+    let d = Dir::new();
+    d.write("case.toml", SMALL_SAMPLE);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
+        .args(["check", "case.toml"])
+        .current_dir(d.path())
+        .env("RUST_BACKTRACE", "1")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader leaves before fdem prints its first line
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert!(
+        matches!(o.status.code(), Some(0) | Some(141)),
+        "exit {:?}: {err}",
+        o.status.code()
+    );
+    assert!(
+        !err.contains("internal error") && !err.contains("panicked"),
+        "{err}"
+    );
+}
