@@ -4,7 +4,8 @@
 # and their mean over the row's window, and paired by seed with its sample's baseline
 # (`fdem ensemble --paired-with`, docs/replicas.md §3.2).
 #
-# Usage: examples/paper_modulus_study.sh [ROW ... | pareto | bands]   (nothing: every row, both charts)
+# Usage: examples/paper_modulus_study.sh [ROW ... | pareto | bands | paper_bands]
+#        (nothing: every row and every chart)
 #   FDEM=path/to/fdem   the binary (default target/release/fdem)
 #   OUT=folder          where the rows go (default out/paper_modulus), one subfolder per row
 #   N=5                 replicas per row; JOBS=2, THREADS=1 as for `fdem run --jobs --threads`
@@ -36,6 +37,8 @@ rows=(
   "paper|$paper|0.01,0.025|paper|"
   "paper_wf45|$paper|0.01,0.025|paper|contact.wall_friction_angle=45"
   "paper_r300|$paper|0.01,0.025|paper|stage.relax.max_steps=300000"
+  "paper_pstress|$paper|0.01,0.025|paper|materials.rock.plane=stress"
+  "paper_pt1|$paper|0.01,0.025|paper|contact.tangential_penalty=1e9"
   "small|$small|0.005,0.01|small|"
   "small_wf0|$small|0.005,0.01|small|contact.wall_friction_angle=0"
   "small_pstress|$small|0.005,0.01|small|materials.rock.plane=stress"
@@ -70,6 +73,8 @@ rows=(
 # frictionless smaller sample and their mean curves on one chart (examples/study_plots.rs)
 pareto_rows=(small0_L_ref small0_L_v01 small0_L_v02 small0_L_v04 small0_L_s09 small0_L_paperload)
 band_rows=(small_wf0 small0_box24 small0_fuller small0_uniform small0_pack small0_es02)
+# `paper_bands`: the paper sample's cells (frictionless walls, as the config) on one chart
+paper_band_rows=(paper paper_pstress paper_pt1)
 
 field() { # field ROW K: the K-th field (1-based) of the row named ROW
   local r
@@ -114,9 +119,14 @@ plots() { # the two charts, from whichever of their rows have been read
   if [[ "$1" == pareto ]]; then
     for r in "${pareto_rows[@]:1}"; do args+=("$r=$out/$r"); done
     "$tool" pareto "$out/pareto.png" "$out/pareto.csv" window_top "$out/${pareto_rows[0]}" "${args[@]}"
-  else
+  elif [[ "$1" == bands ]]; then
     for r in "${band_rows[@]}"; do args+=("$r=$out/$r/window_top_curve.csv"); done
     "$tool" bands "$out/bands.png" "Frictionless walls, 148 particles: top platen" "${args[@]}"
+  else
+    args=("paper config (p_t = 10 GPa, plane strain)=$out/paper/window_top_curve.csv"
+      "plane stress=$out/paper_pstress/window_top_curve.csv"
+      "p_t = 1 GPa=$out/paper_pt1/window_top_curve.csv")
+    "$tool" bands "$out/paper_bands.png" "The paper sample, frictionless walls: top platen" "${args[@]}"
   fi
 }
 
@@ -126,10 +136,11 @@ for w in "$@"; do
   case "$w" in
     pareto) wanted+=("${pareto_rows[@]}"); charts+=(pareto) ;;
     bands) wanted+=("${band_rows[@]}"); charts+=(bands) ;;
+    paper_bands) wanted+=("${paper_band_rows[@]}"); charts+=(paper_bands) ;;
     *) wanted+=("$w") ;;
   esac
 done
-[[ $# -eq 0 ]] && wanted=("${rows[@]%%|*}") && charts=(pareto bands)
+[[ $# -eq 0 ]] && wanted=("${rows[@]%%|*}") && charts=(pareto bands paper_bands)
 for row in "${wanted[@]}"; do
   base="$(field "$row" 4)"
   [[ "$base" != "$row" ]] && run_row "$base"
