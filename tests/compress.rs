@@ -544,3 +544,39 @@ fn relax_to_the_force_criterion_starts_compress_in_balance() {
     assert!(load["constrained_modulus"].as_f64().unwrap() > 0.0);
     assert!(load["max_imbalance"].as_f64().unwrap() < 0.1, "{load}");
 }
+
+/// `--resume` on a run that finished under the same settings says so and rewrites nothing (it
+/// used to rerun the tail from the last checkpoint); under other settings it is not kept.
+#[test]
+fn resume_of_a_finished_run_does_nothing() {
+    let d = Dir::new();
+    block_case(&d);
+    let every = "output.checkpoint_every=1000";
+    let o = d.fdem(&["run", "block.toml", "--quiet", "--set", every]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = d.path().join("out").join("stress_strain.csv");
+    let before = std::fs::metadata(&csv).unwrap().modified().unwrap();
+    let again = d.fdem(&["run", "block.toml", "--resume", "--set", every]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("finished earlier"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(std::fs::metadata(&csv).unwrap().modified().unwrap(), before);
+    // other settings: not taken for finished (the checkpoint decides, as before)
+    let other = d.fdem(&[
+        "run",
+        "block.toml",
+        "--resume",
+        "--set",
+        every,
+        "--set",
+        "run.seed=99",
+    ]);
+    assert!(
+        !stderr(&other).contains("finished earlier"),
+        "{}",
+        stderr(&other)
+    );
+}

@@ -40,12 +40,38 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     if let Some(n) = args.replicas {
         return replicas(&case, n, args.jobs.unwrap_or(1), &args.case);
     }
+    if args.case.resume && finished(&case) == Some(Some(checkpoint::fingerprint(&case))) {
+        // rerunning the tail from the last checkpoint would only rewrite the same files
+        if !args.case.quiet {
+            eprintln!(
+                "seed {}: finished earlier under these settings ({}): nothing to resume",
+                case.run.seed,
+                case.run.output.join("summary.json").display()
+            );
+        }
+        return Ok(());
+    }
     let opts = RunOptions {
         quiet: args.case.quiet,
         resume: args.case.resume,
         interrupt_at: None,
     };
     thread_pool(case.run.threads).install(|| protocol::run_case(&case, &opts))
+}
+
+/// `Some(fingerprint)` when the output folder holds the summary.json of a finished run (no
+/// `error`) of this case's seed, with the settings fingerprint it records (`None` from an
+/// older fdem); `None` otherwise.
+fn finished(case: &Case) -> Option<Option<String>> {
+    let text = std::fs::read_to_string(case.run.output.join("summary.json")).ok()?;
+    let s: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let done =
+        s.get("error").is_none_or(|e| e.is_null()) && s["seed"].as_u64() == Some(case.run.seed);
+    done.then(|| {
+        s.get("case_fingerprint")
+            .and_then(|f| f.as_str())
+            .map(String::from)
+    })
 }
 
 /// The folder of the replica with seed `seed`: `seed_NNNN` (zero-padded to 4 digits).
@@ -74,34 +100,29 @@ fn start_of(case: &Case, resume: bool, quiet: bool) -> Result<Start, Failure> {
     if !resume {
         return Ok(Start::Fresh);
     }
-    let summary = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
-    if let Some(s) = summary {
+    if let Some(recorded) = finished(case) {
         let seed = case.run.seed;
-        if s.get("error").is_none_or(|e| e.is_null()) && s["seed"].as_u64() == Some(seed) {
-            let here = checkpoint::fingerprint(case);
-            match s.get("case_fingerprint").and_then(|f| f.as_str()) {
-                Some(f) if f == here => {}
-                Some(f) => {
-                    let msg = format!(
-                        "--resume: seed {seed} in {} finished under other settings (fingerprint \
-                         {f}, this case and its --set give {here}); keeping it would mix two \
-                         settings in one ensemble: use another --output, or delete that folder \
-                         to run it again",
-                        dir.display()
-                    );
-                    return Err(case.source.error("run.output", msg).into());
-                }
-                None if !quiet => eprintln!(
-                    "warning: seed {seed}: {} records no settings fingerprint (an older fdem): \
-                     kept without checking that it ran under these settings",
-                    dir.join("summary.json").display()
-                ),
-                None => {}
+        let here = checkpoint::fingerprint(case);
+        match recorded.as_deref() {
+            Some(f) if f == here => {}
+            Some(f) => {
+                let msg = format!(
+                    "--resume: seed {seed} in {} finished under other settings (fingerprint \
+                     {f}, this case and its --set give {here}); keeping it would mix two \
+                     settings in one ensemble: use another --output, or delete that folder \
+                     to run it again",
+                    dir.display()
+                );
+                return Err(case.source.error("run.output", msg).into());
             }
-            return Ok(Start::Keep);
+            None if !quiet => eprintln!(
+                "warning: seed {seed}: {} records no settings fingerprint (an older fdem): \
+                 kept without checking that it ran under these settings",
+                dir.join("summary.json").display()
+            ),
+            None => {}
         }
+        return Ok(Start::Keep);
     }
     Ok(if dir.join(checkpoint::FILE).is_file() {
         Start::Resume
