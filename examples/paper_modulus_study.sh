@@ -39,6 +39,8 @@ rows=(
   "paper_r300|$paper|0.01,0.025|paper|stage.relax.max_steps=300000"
   "paper_pstress|$paper|0.01,0.025|paper|materials.rock.plane=stress"
   "paper_pt1|$paper|0.01,0.025|paper|contact.tangential_penalty=1e9"
+  # factor g on the paper sample: element size 0.2 of the diameter (about 3 x the cost)
+  "paper_es02|$paper|0.01,0.025|paper|mesh.element_size=0.2"
   "small|$small|0.005,0.01|small|"
   "small_wf0|$small|0.005,0.01|small|contact.wall_friction_angle=0"
   "small_pstress|$small|0.005,0.01|small|materials.rock.plane=stress"
