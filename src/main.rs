@@ -29,7 +29,7 @@ fn run() {
     // An internal error must still read as an error, not as a backtrace dump.
     std::panic::set_hook(Box::new(|info| {
         if reader_gone(info) {
-            // `fdem check case.toml | head`: the reader closed the pipe. Stop quietly, with the
+            // `fdem check case.toml | head` (or `2>&1 | head`): the reader closed the pipe. Stop quietly, with the
             // status a process stopped by SIGPIPE has in a shell (128 + 13), as other tools do.
             std::process::exit(141);
         }
@@ -45,8 +45,9 @@ fn run() {
     }
 }
 
-/// Whether a panic is `println!` failing because stdout is a pipe whose reader has gone (Rust
-/// ignores SIGPIPE, so the write fails with EPIPE and `println!` panics with this message).
+/// Whether a panic is `println!` or `eprintln!` failing because stdout or stderr is a pipe whose
+/// reader has gone (Rust ignores SIGPIPE, so the write fails with EPIPE and the macro panics with
+/// this message; for stderr the hook must not print either, or the panic would abort).
 fn reader_gone(info: &std::panic::PanicHookInfo) -> bool {
     let payload = info.payload();
     let text = payload
@@ -54,5 +55,7 @@ fn reader_gone(info: &std::panic::PanicHookInfo) -> bool {
         .map(String::as_str)
         .or_else(|| payload.downcast_ref::<&str>().copied())
         .unwrap_or("");
-    text.starts_with("failed printing to stdout") && text.contains("Broken pipe")
+    let stream = text.starts_with("failed printing to stdout")
+        || text.starts_with("failed printing to stderr");
+    stream && text.contains("Broken pipe")
 }

@@ -608,3 +608,28 @@ fn a_closed_stdout_pipe_stops_quietly() {
         "{err}"
     );
 }
+
+/// `fdem … 2>&1 | head`: when the reader of stderr has gone, an error message that cannot be
+/// written stops fdem quietly too (141, or the case's 2 if it was written first), never an abort.
+#[test]
+fn a_closed_stderr_pipe_stops_quietly() {
+    let d = Dir::new();
+    d.write(
+        "case.toml",
+        &SMALL_SAMPLE.replacen("porosity = 0.2", "porosity = 1.3", 1),
+    );
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
+        .args(["check", "case.toml"])
+        .current_dir(d.path())
+        .env("RUST_BACKTRACE", "1")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stderr.take()); // the reader leaves before fdem writes its error
+    let status = child.wait().unwrap();
+    assert!(
+        matches!(status.code(), Some(2) | Some(141)),
+        "status {status:?}"
+    );
+}
