@@ -29,8 +29,9 @@ fn run() {
     // An internal error must still read as an error, not as a backtrace dump.
     std::panic::set_hook(Box::new(|info| {
         if reader_gone(info) {
-            // `fdem check case.toml | head` (or `2>&1 | head`): the reader closed the pipe. Stop quietly, with the
-            // status a process stopped by SIGPIPE has in a shell (128 + 13), as other tools do.
+            // `fdem check case.toml | head` (or `2>&1 | head`): the reader closed the pipe.
+            // Stop quietly, with the status a process stopped by SIGPIPE has in a shell
+            // (128 + 13), as other tools do.
             std::process::exit(141);
         }
         eprintln!("fdem: internal error: {info}. Please report this with the case file.");

@@ -2,6 +2,7 @@
 //! one), nothing written, no panic, no backtrace.
 
 use crate::util::*;
+use std::process::Stdio;
 
 /// Runs `fdem generate` on `text` with extra arguments and checks the contract for bad input.
 fn rejects(text: &str, extra: &[&str], expect: &[&str]) {
@@ -580,6 +581,18 @@ fn an_output_folder_another_run_is_writing_is_refused() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
+/// `fdem check case.toml` started in `d` with the given stdout and a piped stderr.
+fn spawn_check(d: &Dir, stdout: Stdio) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
+        .args(["check", "case.toml"])
+        .current_dir(d.path())
+        .env("RUST_BACKTRACE", "1")
+        .stdout(stdout)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// `fdem check case.toml | head -1`: when the reader of stdout has gone, fdem stops quietly (the
 /// status 141 of a process stopped by SIGPIPE, or 0 if it had written everything before the
 /// reader left), never with an internal error.
@@ -587,14 +600,7 @@ fn an_output_folder_another_run_is_writing_is_refused() {
 fn a_closed_stdout_pipe_stops_quietly() {
     let d = Dir::new();
     d.write("case.toml", SMALL_SAMPLE);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
-        .args(["check", "case.toml"])
-        .current_dir(d.path())
-        .env("RUST_BACKTRACE", "1")
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_check(&d, Stdio::piped());
     drop(child.stdout.take()); // the reader leaves before fdem prints its first line
     let o = child.wait_with_output().unwrap();
     let err = stderr(&o);
@@ -618,14 +624,7 @@ fn a_closed_stderr_pipe_stops_quietly() {
         "case.toml",
         &SMALL_SAMPLE.replacen("porosity = 0.2", "porosity = 1.3", 1),
     );
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fdem"))
-        .args(["check", "case.toml"])
-        .current_dir(d.path())
-        .env("RUST_BACKTRACE", "1")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_check(&d, Stdio::null());
     drop(child.stderr.take()); // the reader leaves before fdem writes its error
     let status = child.wait().unwrap();
     assert!(
