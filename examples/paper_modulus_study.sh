@@ -39,6 +39,11 @@ rows=(
   "paper_r300|$paper|0.01,0.025|paper|stage.relax.max_steps=300000"
   "paper_pstress|$paper|0.01,0.025|paper|materials.rock.plane=stress"
   "paper_pt1|$paper|0.01,0.025|paper|contact.tangential_penalty=1e9"
+  "paper_pt01|$paper|0.01,0.025|paper|contact.tangential_penalty=1e8"
+  # factor h on the paper sample: no viscous damping, at the automatic step (which grows to
+  # 1.64 x the baseline's without the viscous limit) and at the baseline's step (safety 0.366)
+  "paper_eta0|$paper|0.01,0.025|paper|materials.rock.damping=0"
+  "paper_eta0s|$paper|0.01,0.025|paper|materials.rock.damping=0;solver.safety=0.366"
   # factor g on the paper sample: element size 0.2 of the diameter (about 3 x the cost)
   "paper_es02|$paper|0.01,0.025|paper|mesh.element_size=0.2"
   "small|$small|0.005,0.01|small|"

@@ -124,9 +124,9 @@ struct Evolving {
 impl Evolving {
     fn of(s: &Solver) -> Evolving {
         let pair_out = (0u32..)
-            .zip(&s.pair_out)
-            .filter(|(_, r)| !r.is_blank())
-            .map(|(i, r)| (i, *r))
+            .zip(s.pair_results())
+            .filter(|(_, (_, r))| !r.is_blank())
+            .map(|(i, (_, r))| (i, r))
             .collect();
         Evolving {
             model: s.model.clone(),
@@ -139,14 +139,8 @@ impl Evolving {
     /// configuration stays), and rebuilds the derived lists.
     fn restore(self, s: &mut Solver) {
         let config = s.config.clone();
-        let n = self.state.pairs.len();
         *s = Solver::from_parts(self.model, self.state, config);
-        s.pair_out = vec![PairResult::default(); n];
-        for (i, r) in self.pair_out {
-            if let Some(slot) = s.pair_out.get_mut(i as usize) {
-                *slot = r;
-            }
-        }
+        s.set_pair_results(self.pair_out);
     }
 }
 
@@ -355,12 +349,15 @@ mod tests {
             .restore(&mut restored);
         assert_eq!(restored.state, s.state);
         assert_eq!(restored.pair_out, s.pair_out);
+        // every pair of a restored state is near (`Pair::near`): compare the results pair by pair
+        let results = |s: &Solver| s.pair_results().map(|(_, r)| r).collect::<Vec<_>>();
+        assert_eq!(results(&restored), results(&s));
         assert_eq!(restored.derived.active_tris, s.derived.active_tris);
         let mut copy = s.clone_state();
         steps(&mut s, 100);
         steps(&mut restored, 100);
         steps(&mut copy, 100);
-        let touching = s.pair_out.iter().filter(|r| r.out.touching).count();
+        let touching = s.pair_out.iter().filter(|r| r.touching).count();
         let broken = s.model.fracture.as_ref().unwrap().broken_count();
         let slipping = s.state.pairs.iter().filter(|p| p.slip != [0.0; 6]).count();
         let info = format!(

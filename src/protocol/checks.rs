@@ -77,7 +77,7 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
     let m = &s.model;
     let mut worst: f64 = 0.0;
     for (p, r) in s.state.pairs.iter().zip(&s.pair_out) {
-        if !r.out.touching {
+        if !r.touching {
             continue;
         }
         let (ba, bb) = (
@@ -91,8 +91,7 @@ pub fn max_relative_overlap(s: &Solver) -> f64 {
             .fold(f64::INFINITY, f64::min);
         if d.is_finite() {
             worst = worst.max(
-                geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
-                    .max(r.out.depth)
+                geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize)).max(r.depth)
                     / d,
             );
         }
@@ -112,9 +111,9 @@ pub fn deepest_pair(s: &Solver) -> (f64, Option<(u32, u32)>) {
     };
     let mut worst = (0.0, None);
     for (p, r) in s.state.pairs.iter().zip(&s.pair_out) {
-        if r.out.touching {
+        if r.touching {
             let d = geom::overlap_depth(&m.tri_x(p.a as usize), &m.tri_x(p.b as usize))
-                .max(r.out.depth)
+                .max(r.depth)
                 / h(p.a).min(h(p.b));
             if d > worst.0 {
                 worst = (d, Some((p.a, p.b)));
@@ -248,7 +247,7 @@ pub fn force_ratio(s: &Solver, gravity: Vec2) -> Option<f64> {
         .sum::<f64>()
         / n as f64;
     let (mut sum, mut count) = (0.0, 0usize);
-    for r in s.pair_out.iter().filter(|r| r.out.touching) {
+    for (_, r) in s.pair_results().filter(|(_, r)| r.out.touching) {
         let f =
             r.fa.iter()
                 .fold([0.0, 0.0], |a, g| [a[0] + g[0], a[1] + g[1]]);

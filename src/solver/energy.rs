@@ -80,7 +80,7 @@ pub fn contact(s: &Solver, modes: Modes) -> f64 {
             }
         })
         .sum();
-    let tangential: f64 = s.pair_out.iter().map(|r| r.out.tangential_energy).sum();
+    let tangential: f64 = s.pair_out.iter().map(|r| r.tangential_energy).sum();
     normal + tangential
 }
 

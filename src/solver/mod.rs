@@ -103,10 +103,14 @@ pub struct Solver {
     pub last_energy: Option<(f64, energy::EnergyRow)>,
     /// First inverted element of the last step, if any.
     pub inverted: Option<(u32, f64)>,
-    /// The last step's result of each candidate pair (forces and what the kernel saw). Cleared
-    /// by each detection: a pair that is not `near` keeps the separated pair's result written
-    /// then, and the step does not write it again.
-    pub(crate) pair_out: Vec<step::PairResult>,
+    /// What the kernel saw in the last step, per candidate pair. Cleared by each detection: a
+    /// pair that is not `near` keeps the separated pair's result written then, and the step
+    /// does not write it again.
+    pub(crate) pair_out: Vec<crate::contact::PairOutcome>,
+    /// The last step's nodal forces of the near pairs only, in pair order (+0 unless touching):
+    /// a dense array, so that the node pass's gather reads a third less memory than records of
+    /// every pair would take. [`Solver::pair_results`] joins them to `pair_out`.
+    pub(crate) pair_forces: Vec<pairs::PairForces>,
     /// Run the plain contact kernel four pairs at a time (default [`pairs::LANES`]); the same
     /// bits either way (a test switches it).
     pub(crate) lanes: bool,
@@ -181,12 +185,66 @@ impl Solver {
             last_energy: None,
             inverted: None,
             pair_out: Vec::new(),
+            pair_forces: Vec::new(),
             lanes: pairs::LANES,
             scratch: state::Scratch::default(),
         };
         s.model.refresh_fracture();
         s.rebuild();
         s
+    }
+
+    /// The last step's result of every candidate pair, in pair order: its nodal forces (+0 for
+    /// the pairs that are not near, and before the first step after a detection) and what the
+    /// kernel saw.
+    pub fn pair_results(&self) -> impl Iterator<Item = (&Pair, step::PairResult)> + '_ {
+        let mut rank = 0;
+        self.state
+            .pairs
+            .iter()
+            .zip(&self.pair_out)
+            .map(move |(p, &out)| {
+                let mut r = step::PairResult {
+                    out,
+                    ..Default::default()
+                };
+                if p.near {
+                    if let Some(f) = self.pair_forces.get(rank) {
+                        r.fa = [f[0], f[1], f[2]];
+                        r.fb = [f[3], f[4], f[5]];
+                    }
+                    rank += 1;
+                }
+                (p, r)
+            })
+    }
+
+    /// Sets the last step's pair results (pair index, result; the pairs not given blank), as
+    /// [`Solver::pair_results`] gives them: a restored checkpoint's.
+    pub(crate) fn set_pair_results(
+        &mut self,
+        results: impl IntoIterator<Item = (u32, step::PairResult)>,
+    ) {
+        let pairs = &self.state.pairs;
+        let mut rank = Vec::with_capacity(pairs.len());
+        let mut near = 0;
+        for p in pairs {
+            rank.push(near);
+            near += p.near as usize;
+        }
+        self.pair_out = vec![crate::contact::PairOutcome::default(); pairs.len()];
+        self.pair_forces = vec![[[0.0; 2]; 6]; near];
+        for (i, r) in results {
+            let i = i as usize;
+            if i >= pairs.len() {
+                continue;
+            }
+            self.pair_out[i] = r.out;
+            if pairs[i].near {
+                let (a, b) = (r.fa, r.fb);
+                self.pair_forces[rank[i]] = [a[0], a[1], a[2], b[0], b[1], b[2]];
+            }
+        }
     }
 
     /// A copy of the model, state and configuration, with the rest rebuilt (fresh timers):

@@ -7,25 +7,58 @@
 //! computes for its pair, so the results do not depend on how pairs fall into lanes. The
 //! surface-aware potential (settle) keeps the scalar kernel.
 
-use super::step::PairResult;
 use super::Pair;
 use crate::contact::{self as potential, batch, ContactLaw, PairOutcome};
 use crate::geom::Vec2;
 use crate::model::Model;
 use wide::f64x4 as L;
 
+/// Candidate pairs per work chunk of the pair pass (a fixed size, never derived from the thread
+/// count).
+pub(crate) const PAIR_CHUNK: usize = 256;
+
+/// The nodal forces of one near pair, in [`Solver::pair_forces`](super::Solver) order: node
+/// 0, 1, 2 of triangle a, then node 0, 1, 2 of triangle b; +0 unless the pair touches.
+pub(crate) type PairForces = [Vec2; 6];
+
+/// The near pairs of each pair chunk (the ones the kernel sees), rebuilt with the contact lists
+/// after each detection: chunk `c`'s are `index[start[c]..start[c + 1]]`, their indices in the
+/// chunk, ascending (`start` has one entry more than there are chunks). `start[c]` is also the
+/// rank of the chunk's first near pair in `Solver::pair_forces`.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct NearPairs {
+    pub(crate) start: Vec<u32>,
+    pub(crate) index: Vec<u16>,
+}
+
+impl NearPairs {
+    /// The number of near pairs.
+    pub(crate) fn count(&self) -> usize {
+        self.start.last().map_or(0, |&n| n as usize)
+    }
+
+    /// The near-pair indices of each chunk, in chunk order.
+    pub(crate) fn per_chunk(&self) -> Vec<&[u16]> {
+        self.start
+            .windows(2)
+            .map(|w| &self.index[w[0] as usize..w[1] as usize])
+            .collect()
+    }
+}
+
 /// What one chunk of pairs hands to the serial sums: the dissipation of its touching pairs in
-/// pair order and the deepest overlap. (Their nodal forces stay in the pairs' result slots; the
-/// node pass gathers them through `Scratch::contact_ptr`.) Aligned to two cache lines:
-/// neighbouring chunks are filled by different threads.
+/// pair order and the deepest overlap. (Their nodal forces go to the near pairs' dense force
+/// array; the node pass gathers them through `Scratch::contact_ptr`.) Aligned to two cache
+/// lines: neighbouring chunks are filled by different threads.
 #[derive(Debug, Clone, Default)]
 #[repr(align(128))]
 pub(crate) struct PairChunk {
     pub(super) dissipated: Vec<f64>,
     pub(super) depth: f64,
     pub(super) deepest: Option<(u32, u32)>,
-    /// Chunk indices of the pairs that pass the quick rejects (batched path).
-    pass: Vec<u32>,
+    /// (chunk index, index among the chunk's near pairs) of the pairs that pass the quick
+    /// rejects (batched path).
+    pass: Vec<[u32; 2]>,
 }
 
 /// What every pair of a chunk shares: the model, which bodies are walls, the two contact laws
@@ -60,43 +93,55 @@ impl PairPass<'_> {
         }
     }
 
-    /// The contact kernel of every pair of a chunk, results in `outs` (same order), slips
-    /// updated in `ps`, the touching pairs' dissipation and overlap in `pc`. Pairs not `near` are
-    /// not touched: their slot holds the separated pair's result since the detection (see
-    /// `Solver::pair_out`).
-    pub(crate) fn run(&self, ps: &mut [Pair], outs: &mut [PairResult], pc: &mut PairChunk) {
+    /// The contact kernel of the near pairs of a chunk (`near`: their indices in the chunk,
+    /// ascending): what it saw in `outs` (the chunk's order), their nodal forces in `fs` (in
+    /// the order of `near`; +0 unless touching), slips updated in `ps`, the touching pairs'
+    /// dissipation and overlap in `pc`. The other pairs are not touched: their outcome is the
+    /// separated pair's since the detection (see `Solver::pair_out`), and they have no forces.
+    pub(crate) fn run(
+        &self,
+        ps: &mut [Pair],
+        outs: &mut [PairOutcome],
+        near: &[u16],
+        fs: &mut [PairForces],
+        pc: &mut PairChunk,
+    ) {
         pc.begin();
         // the four-lane kernel takes one law with a friction coefficient per lane
         let (l, w) = (self.law, self.wall_law);
         let one_law = l.pn == w.pn && l.pt == w.pt && l.model == w.model;
         if self.surface || !self.lanes || !one_law {
-            for (p, o) in ps.iter_mut().zip(outs.iter_mut()) {
-                if p.near {
-                    self.scalar(p, o);
-                    pc.push(p, &o.out);
-                    *o = o.forces_if_touching();
-                }
+            for (&i, f) in near.iter().zip(fs.iter_mut()) {
+                let (p, o) = (&mut ps[i as usize], &mut outs[i as usize]);
+                let (mut fa, mut fb) = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
+                *o = self.scalar(p, &mut fa, &mut fb);
+                pc.push(p, o);
+                *f = touching_forces(o, &fa, &fb);
             }
         } else {
-            self.four_at_a_time(ps, outs, pc);
+            self.four_at_a_time(ps, outs, near, fs, pc);
         }
     }
 
     /// The batched path of [`PairPass::run`] (module docs).
-    fn four_at_a_time(&self, ps: &mut [Pair], outs: &mut [PairResult], pc: &mut PairChunk) {
+    fn four_at_a_time(
+        &self,
+        ps: &mut [Pair],
+        outs: &mut [PairOutcome],
+        near: &[u16],
+        fs: &mut [PairForces],
+        pc: &mut PairChunk,
+    ) {
         let m = self.m;
         let mut pass = std::mem::take(&mut pc.pass);
         pass.clear();
-        let mut group = [0u32; 4];
+        let mut group = [[0u32; 2]; 4];
         let mut n = 0;
-        for i in 0..ps.len() {
-            if !ps[i].near {
-                continue; // its result is the separated pair's since the detection
-            }
-            group[n] = i as u32;
+        for (rank, &i) in near.iter().enumerate() {
+            group[n] = [i as u32, rank as u32];
             n += 1;
             if n == 4 {
-                self.rejects(ps, outs, &group, 4, &mut pass);
+                self.rejects(ps, outs, fs, &group, 4, &mut pass);
                 n = 0;
             }
         }
@@ -104,11 +149,12 @@ impl PairPass<'_> {
             for k in n..4 {
                 group[k] = group[0];
             }
-            self.rejects(ps, outs, &group, n, &mut pass);
+            self.rejects(ps, outs, fs, &group, n, &mut pass);
         }
         for g in pass.chunks(4) {
-            let at = |k: usize| g[if k < g.len() { k } else { 0 }] as usize;
-            let idx = [at(0), at(1), at(2), at(3)];
+            let at = |k: usize| g[if k < g.len() { k } else { 0 }];
+            let ir = [at(0), at(1), at(2), at(3)];
+            let idx = ir.map(|r| r[0] as usize);
             let p = [&ps[idx[0]], &ps[idx[1]], &ps[idx[2]], &ps[idx[3]]];
             let slip = |k: usize| L::new([p[0].slip[k], p[1].slip[k], p[2].slip[k], p[3].slip[k]]);
             let tri = |t: u32| m.tri[t as usize];
@@ -126,60 +172,56 @@ impl PairPass<'_> {
                 ]),
             };
             let r = batch::pair_forces_x4(&q, self.law, self.dt);
-            for (l, &i) in idx.iter().enumerate().take(g.len()) {
-                let s = &r.slip;
+            for (l, &[i, k]) in ir.iter().enumerate().take(g.len()) {
+                let (i, s) = (i as usize, &r.slip);
                 ps[i].slip = [s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l]];
                 pc.push(&ps[i], &r.out[l]);
-                outs[i] = PairResult {
-                    fa: r.fa[l],
-                    fb: r.fb[l],
-                    out: r.out[l],
-                }
-                .forces_if_touching();
+                outs[i] = r.out[l];
+                fs[k as usize] = touching_forces(&r.out[l], &r.fa[l], &r.fb[l]);
             }
         }
         pc.pass = pass;
     }
 
-    /// The quick rejects of the first `n` pairs of `group` (chunk indices; the rest copies):
-    /// a rejected pair gets the separated pair's result and zero slips, the others go to `pass`.
+    /// The quick rejects of the first `n` pairs of `group` ((chunk index, near index); the rest
+    /// copies): a rejected pair gets the separated pair's result, no forces and zero slips, the
+    /// others go to `pass`.
     fn rejects(
         &self,
         ps: &mut [Pair],
-        outs: &mut [PairResult],
-        group: &[u32; 4],
+        outs: &mut [PairOutcome],
+        fs: &mut [PairForces],
+        group: &[[u32; 2]; 4],
         n: usize,
-        pass: &mut Vec<u32>,
+        pass: &mut Vec<[u32; 2]>,
     ) {
         let m = self.m;
         let t = |k: usize, b: bool| {
-            let p = &ps[group[k] as usize];
+            let p = &ps[group[k][0] as usize];
             m.tri[if b { p.b } else { p.a } as usize]
         };
         let na = [t(0, false), t(1, false), t(2, false), t(3, false)];
         let nb = [t(0, true), t(1, true), t(2, true), t(3, true)];
         let ok = batch::may_overlap_x4(&m.x, &na, &nb);
-        for (l, &i) in group.iter().enumerate().take(n) {
+        for (l, &[i, k]) in group.iter().enumerate().take(n) {
             if (ok >> l) & 1 == 1 {
-                pass.push(i);
+                pass.push([i, k]);
             } else {
                 ps[i as usize].slip = [0.0; 6];
-                outs[i as usize] = PairResult::default();
+                outs[i as usize] = PairOutcome::default();
+                fs[k as usize] = [[0.0; 2]; 6];
             }
         }
     }
 
     /// The scalar kernel of one pair, plain or surface-aware (updates its friction history),
-    /// written into its slot `r` in place (a returned `PairResult` cost a `memcpy` call per
-    /// candidate pair).
+    /// adding its nodal forces to `fa`, `fb`.
     #[inline]
-    fn scalar(&self, p: &mut Pair, r: &mut PairResult) {
+    fn scalar(&self, p: &mut Pair, fa: &mut [Vec2; 3], fb: &mut [Vec2; 3]) -> PairOutcome {
         let m = self.m;
         let law = self.law_of(p);
         let (a, b) = (p.a as usize, p.b as usize);
-        r.fa = [[0.0; 2]; 3];
-        r.fb = [[0.0; 2]; 3];
-        r.out = if self.surface {
+        if self.surface {
             potential::pair_forces_masked(
                 &m.tri_x(a),
                 m.potential_mask(a),
@@ -190,8 +232,8 @@ impl PairPass<'_> {
                 law,
                 self.dt,
                 &mut p.slip,
-                &mut r.fa,
-                &mut r.fb,
+                fa,
+                fb,
             )
         } else {
             potential::pair_forces(
@@ -202,10 +244,22 @@ impl PairPass<'_> {
                 law,
                 self.dt,
                 &mut p.slip,
-                &mut r.fa,
-                &mut r.fb,
+                fa,
+                fb,
             )
-        };
+        }
+    }
+}
+
+/// A pair's nodal forces as the node pass adds them: +0 unless it touches (a pair that does not
+/// touch can leave −0 or round-off dust in its accumulators), so every slot is added without a
+/// branch (a sum that starts at +0 never holds −0, and adding +0 leaves it unchanged).
+#[inline]
+fn touching_forces(out: &PairOutcome, fa: &[Vec2; 3], fb: &[Vec2; 3]) -> PairForces {
+    if out.touching {
+        [fa[0], fa[1], fa[2], fb[0], fb[1], fb[2]]
+    } else {
+        [[0.0; 2]; 6]
     }
 }
 
@@ -233,8 +287,16 @@ impl PairChunk {
 
 /// Builds the node → contact-slot lists (`Scratch::contact_ptr`, `contact_items`) of the near
 /// pairs, in pair order and, within a pair, in the order of the serial scatter (node k of a,
-/// then node k of b): the order in which the node pass adds the forces.
-pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items: &mut Vec<u32>) {
+/// then node k of b): the order in which the node pass adds the forces. Item `6r + 3b + k` is
+/// node `k` of triangle a (`b` = 0) or b (`b` = 1) of the `r`-th near pair, i.e. an index into
+/// the flattened near-pair forces. Also the near pairs of each pair chunk ([`NearPairs`]).
+pub(crate) fn contact_lists(
+    m: &Model,
+    pairs: &[Pair],
+    ptr: &mut Vec<u32>,
+    items: &mut Vec<u32>,
+    near: &mut NearPairs,
+) {
     let slots = |p: &Pair| {
         let (na, nb) = (m.tri[p.a as usize], m.tri[p.b as usize]);
         [na[0], nb[0], na[1], nb[1], na[2], nb[2]]
@@ -252,25 +314,22 @@ pub(crate) fn contact_lists(m: &Model, pairs: &[Pair], ptr: &mut Vec<u32>, items
     items.clear();
     items.resize(ptr[m.x.len()] as usize, 0);
     let mut cursor = ptr[..m.x.len()].to_vec();
-    for (i, p) in pairs.iter().enumerate().filter(|(_, p)| p.near) {
-        for (s, n) in slots(p).into_iter().enumerate() {
-            // slot s = 2k + b: node k of triangle a (b = 0) or b (b = 1)
-            items[cursor[n as usize] as usize] = (6 * i + s) as u32;
-            cursor[n as usize] += 1;
+    near.start.clear();
+    near.start.push(0);
+    near.index.clear();
+    let mut rank = 0u32;
+    for (i, p) in pairs.iter().enumerate() {
+        if p.near {
+            near.index.push((i % PAIR_CHUNK) as u16);
+            for (s, n) in slots(p).into_iter().enumerate() {
+                // slot s = 2k + b: node k of triangle a (b = 0) or b (b = 1)
+                items[cursor[n as usize] as usize] = 6 * rank + (3 * (s % 2) + s / 2) as u32;
+                cursor[n as usize] += 1;
+            }
+            rank += 1;
         }
-    }
-}
-
-/// The force of contact slot `item` (see [`contact_lists`]): +0 unless its pair touches
-/// ([`PairResult::forces_if_touching`]), so the node pass adds every slot without a branch (a
-/// sum that starts at +0 never holds −0, and adding +0 leaves it unchanged).
-#[inline]
-pub(crate) fn slot_force(outs: &[PairResult], item: u32) -> Vec2 {
-    let r = &outs[item as usize / 6];
-    let s = item as usize % 6;
-    if s.is_multiple_of(2) {
-        r.fa[s / 2]
-    } else {
-        r.fb[s / 2]
+        if (i + 1) % PAIR_CHUNK == 0 || i + 1 == pairs.len() {
+            near.start.push(rank);
+        }
     }
 }

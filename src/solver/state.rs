@@ -176,11 +176,14 @@ pub(crate) struct Scratch {
     pub(crate) elem_p: Vec<f64>,
     pub(crate) pair_chunks: Vec<super::pairs::PairChunk>,
     pub(crate) joint_f: Vec<[Vec2; 4]>,
-    /// Node → contact-force slots of the near candidate pairs (CSR, item `6p + 2k + b`: node
-    /// `k` of pair `p`'s triangle a (`b` = 0) or b (`b` = 1)), in pair order; rebuilt by the
-    /// first step after a detection (`contact_stale`).
+    /// Node → contact-force slots of the near candidate pairs (CSR, item `6r + 3b + k`: node
+    /// `k` of the `r`-th near pair's triangle a (`b` = 0) or b (`b` = 1), an index into the
+    /// flattened `Solver::pair_forces`), in pair order; rebuilt by the first step after a
+    /// detection (`contact_fresh` false).
     pub(crate) contact_ptr: Vec<u32>,
     pub(crate) contact_items: Vec<u32>,
+    /// The near pairs of each pair chunk (`pairs::contact_lists`).
+    pub(crate) near: super::pairs::NearPairs,
     pub(crate) contact_fresh: bool,
 }
 

@@ -5,9 +5,9 @@
 //!    the few pair chunks fill the gaps of the element chunks; the pairs in `pairs.rs`). Every
 //!    item writes its own slot.
 //! 2. **nodes** — per node chunk: the element forces are gathered (CSR, active-element order),
-//!    the near pairs' forces from their slots (CSR of the near pairs, pair order; a pair that
-//!    does not touch holds +0 there, so every slot is added without a branch), and the node is
-//!    integrated.
+//!    the near pairs' forces from their dense array (CSR of the near pairs, pair order; a pair
+//!    that does not touch holds +0 there, so every slot is added without a branch), and the
+//!    node is integrated.
 //!
 //! Two fork-joins per step (plus those of a detection) and no serial scatter. Each node's force
 //! is summed in exactly the order of the serial loops (element forces by ascending element, then
@@ -22,7 +22,7 @@
 //! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
 //! = pair kernel + adding its forces, integration = the node update.
 
-use super::pairs::PairChunk;
+use super::pairs::{PairChunk, PairForces, PAIR_CHUNK};
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
 use crate::contact::PairOutcome;
@@ -33,11 +33,12 @@ use std::time::{Duration, Instant};
 
 /// Fixed work sizes of the parallel loops (never derived from the thread count).
 const ELEM_CHUNK: usize = 512;
-const PAIR_CHUNK: usize = 256;
 const NODE_CHUNK: usize = 512;
 const JOINT_CHUNK: usize = 512;
 
-/// Forces of one pair on the nodes of its two triangles, and what the kernel saw.
+/// Forces of one pair on the nodes of its two triangles (+0 unless it touches), and what the
+/// kernel saw: the record of [`Solver::pair_results`] (the solver keeps the two apart, see
+/// `Solver::pair_out` and `Solver::pair_forces`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairResult {
     pub fa: [Vec2; 3],
@@ -46,21 +47,6 @@ pub struct PairResult {
 }
 
 impl PairResult {
-    /// The result with its nodal forces replaced by +0 when the pair does not touch (what the
-    /// kernels leave in a pair's slot; the node pass adds every near pair's forces).
-    #[inline]
-    pub(crate) fn forces_if_touching(self) -> PairResult {
-        if self.out.touching {
-            self
-        } else {
-            PairResult {
-                fa: [[0.0; 2]; 3],
-                fb: [[0.0; 2]; 3],
-                out: self.out,
-            }
-        }
-    }
-
     /// Every float +0 and not touching: what a detection writes (`Default`), bit for bit.
     pub fn is_blank(&self) -> bool {
         let o = &self.out;
@@ -117,7 +103,7 @@ impl Solver {
             let contact: f64 = self
                 .pair_out
                 .iter()
-                .map(|r| r.out.potential + r.out.tangential_energy)
+                .map(|r| r.potential + r.tangential_energy)
                 .sum();
             (
                 super::energy::strain(self, s.modes),
@@ -159,7 +145,7 @@ impl Solver {
         self.scratch.elem_f.resize(n, [[0.0; 2]; 3]);
         self.scratch.elem_p.resize(n, 0.0);
         self.pair_out
-            .resize(self.state.pairs.len(), PairResult::default());
+            .resize(self.state.pairs.len(), PairOutcome::default());
         if !self.scratch.contact_fresh {
             let sc = &mut self.scratch;
             super::pairs::contact_lists(
@@ -167,9 +153,12 @@ impl Solver {
                 &self.state.pairs,
                 &mut sc.contact_ptr,
                 &mut sc.contact_items,
+                &mut sc.near,
             );
             sc.contact_fresh = true;
         }
+        self.pair_forces
+            .resize(self.scratch.near.count(), [[0.0; 2]; 6]);
         self.scratch.pair_chunks.resize_with(
             self.state.pairs.len().div_ceil(PAIR_CHUNK),
             PairChunk::default,
@@ -217,15 +206,19 @@ impl Solver {
             &mut self.pair_out,
             &mut self.scratch.pair_chunks,
         );
+        let near = self.scratch.near.per_chunk();
+        let forces = near_slices(&mut self.pair_forces, &self.scratch.near.start);
         let contacts = || -> Duration {
             pairs
                 .par_chunks_mut(PAIR_CHUNK)
                 .zip(pair_out.par_chunks_mut(PAIR_CHUNK))
+                .zip(near)
+                .zip(forces)
                 .zip(chunks.par_iter_mut())
                 .with_max_len(1)
-                .map(|((ps, outs), pc)| {
+                .map(|((((ps, outs), near), fs), pc)| {
                     let t0 = Instant::now();
-                    pass.run(ps, outs, pc);
+                    pass.run(ps, outs, near, fs, pc);
                     t0.elapsed()
                 })
                 .sum()
@@ -356,6 +349,7 @@ impl Solver {
         // the step writes only the near pairs' results (see `pair_out`), and gathers them
         // through lists of the new pairs
         self.pair_out.clear();
+        self.pair_forces.clear();
         self.scratch.contact_fresh = false;
         self.state.travel = 0.0;
         self.state.detections += 1;
@@ -378,7 +372,7 @@ impl Solver {
         let (ptr, items) = (&self.derived.gather_ptr, &self.derived.gather);
         let ef = self.scratch.elem_f.as_flattened();
         let (cptr, citems) = (&self.scratch.contact_ptr, &self.scratch.contact_items);
-        let outs = &self.pair_out;
+        let cf = self.pair_forces.as_flattened();
         let joints = m
             .fracture
             .as_ref()
@@ -424,7 +418,7 @@ impl Solver {
                             let n = base + k;
                             // +0 from the pairs not touching: no branch to mispredict
                             for &it in &citems[cptr[n] as usize..cptr[n + 1] as usize] {
-                                acc(f, super::pairs::slot_force(outs, it));
+                                acc(f, cf[it as usize]);
                             }
                         }
                         let t2 = Instant::now();
@@ -458,6 +452,20 @@ impl Solver {
         self.state.travel += 2.0 * vmax2.sqrt() * dt;
         (ke, busy)
     }
+}
+
+/// `forces` cut into the near pairs of each pair chunk (`start`, see
+/// [`super::pairs::NearPairs`]): the chunks' disjoint parts, in chunk order.
+fn near_slices<'a>(forces: &'a mut [PairForces], start: &[u32]) -> Vec<&'a mut [PairForces]> {
+    let mut rest = forces;
+    start
+        .windows(2)
+        .map(|w| {
+            let (part, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
+            rest = tail;
+            part
+        })
+        .collect()
 }
 
 /// Internal forces (and viscous power when `track`) of one chunk of active triangles, with the

@@ -56,7 +56,7 @@ fn run_with(all_near: bool, lanes: bool) -> (Solver, usize, usize) {
         s.step(&set);
         assert!(s.inverted.is_none());
         skipped += s.state.pairs.iter().filter(|p| !p.near).count();
-        touching += s.pair_out.iter().filter(|r| r.out.touching).count();
+        touching += s.pair_out.iter().filter(|r| r.touching).count();
     }
     (s, skipped, touching)
 }
