@@ -55,6 +55,39 @@ pub fn where_tri(s: &Solver, t: u32) -> String {
     )
 }
 
+/// The bodies that touch triangle `t`'s nodes in the last step: the other body of every
+/// touching pair one of whose triangles shares a node with `t`, in pair order without repeats
+/// ("no contact" when there is none). Names the neighbours of an element that inverted.
+pub fn contacts_of_tri(s: &Solver, t: u32) -> String {
+    let m = &s.model;
+    let nodes = m.tri[t as usize];
+    let own = m.tri_body[t as usize];
+    let shares = |u: u32| m.tri[u as usize].iter().any(|n| nodes.contains(n));
+    let mut names: Vec<String> = Vec::new();
+    let mut count = 0;
+    for (p, r) in s.state.pairs.iter().zip(&s.pair_out) {
+        if !r.touching || !(shares(p.a) || shares(p.b)) {
+            continue;
+        }
+        count += 1;
+        for u in [p.a, p.b] {
+            let body = m.tri_body[u as usize];
+            let name = format!("'{}'", m.bodies[body as usize].name);
+            if body != own && !names.contains(&name) {
+                names.push(name);
+            }
+        }
+    }
+    if count == 0 {
+        "no contact".to_string()
+    } else {
+        format!(
+            "{count} touching pairs on its nodes' triangles, with {}",
+            names.join(", ")
+        )
+    }
+}
+
 fn where_node(s: &Solver, n: usize) -> String {
     let m = &s.model;
     let b = &m.bodies[m.node_body[n] as usize];
@@ -255,4 +288,63 @@ pub fn force_ratio(s: &Solver, gravity: Vec2) -> Option<f64> {
         count += 1;
     }
     (count > 0 && sum > 0.0).then(|| unbalanced / (sum / count as f64))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::contacts_of_tri;
+    use crate::solver::{build, timestep, Modes, StepSettings};
+
+    /// A block dropped onto a fixed floor: once it rests there, the message of an element with
+    /// a node on the touching face names the floor, and an element away from it has no contact.
+    #[test]
+    fn an_elements_contacts_are_named() {
+        let text = "[materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson = 0.2\ndamping = 4078.0\n\
+            [[body]]\nname = \"block\"\npolygon = [[0.0, 0.00002], [0.05, 0.00002], [0.05, 0.03], [0.0, 0.03]]\nelement_size = 0.01\n\
+            [[body]]\nname = \"floor\"\npolygon = [[-0.02, -0.02], [0.07, -0.02], [0.07, 0.0], [-0.02, 0.0]]\nmotion = \"fixed\"\nelement_size = 0.04\n";
+        let case = crate::case::from_text("t.toml", text).unwrap();
+        let scene = crate::scene::build(&case).unwrap();
+        let mut s = build::for_scene(&case, &scene);
+        let set = StepSettings {
+            dt: 0.2 * timestep::critical(&s).min(),
+            gravity: [0.0, -9.81e4],
+            track_energy: false,
+            measure: false,
+            local_damping: 0.0,
+            modes: Modes::DEFAULT,
+        };
+        let touching = |s: &crate::solver::Solver| {
+            let pair = s
+                .state
+                .pairs
+                .iter()
+                .zip(&s.pair_out)
+                .find(|(_, r)| r.touching);
+            pair.map(|(p, _)| (p.a, p.b))
+        };
+        let mut steps = 0;
+        while touching(&s).is_none() {
+            s.step(&set);
+            steps += 1;
+            assert!(steps < 20_000, "the block never reached the floor");
+        }
+        let (a, b) = touching(&s).unwrap();
+        let block = |t: u32| s.model.bodies[s.model.tri_body[t as usize] as usize].name == "block";
+        let on_face = if block(a) { a } else { b };
+        let msg = contacts_of_tri(&s, on_face);
+        assert!(msg.contains("with 'floor'"), "{msg}");
+        assert!(!msg.contains("'block'"), "{msg}");
+        // the block's triangle whose nodes are all highest is far from the floor
+        let top = (0..s.model.tri.len() as u32)
+            .filter(|&t| block(t))
+            .max_by(|&t, &u| {
+                let low = |t: u32| {
+                    let x = s.model.tri_x(t as usize);
+                    x[0][1].min(x[1][1]).min(x[2][1])
+                };
+                low(t).total_cmp(&low(u))
+            })
+            .unwrap();
+        assert_eq!(contacts_of_tri(&s, top), "no contact");
+    }
 }

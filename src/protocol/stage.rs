@@ -384,11 +384,12 @@ fn drive(
         if let Some((t, j)) = s.inverted {
             let msg = format!("inverted element (J = {j:.3e})");
             let place = format!(
-                "{}; a collision or a load faster or stiffer than the mesh takes (more damping, \
+                "{} ({}); a collision or a load faster or stiffer than the mesh takes (more damping, \
                  slower growth or loading: inflation_steps, platen_velocity; a normal_penalty far \
                  above E crushes elements first), or too large a step (solver.safety): see \
                  docs/stability.md",
-                checks::where_tri(s, t)
+                checks::where_tri(s, t),
+                checks::contacts_of_tri(s, t)
             );
             return Err(checks::located(s, stage, msg, place).into());
         }
