@@ -16,7 +16,8 @@
 //! (`--config`, default `configs/paper_confined_compression.toml`, with the same `--set`s as the
 //! run; written when `output.checkpoint_every > 0`, e.g. `fdem run CASE --set
 //! output.checkpoint_every=50000 --output DIR`), with the motions and time step of the stage it
-//! was written in. PACK_STEPS and POROSITY are then ignored.
+//! was written in (printed with its fraction of the loaded geometry's critical step). PACK_STEPS
+//! and POROSITY are then ignored.
 //!
 //! Either way the same state is then stepped TIMED_STEPS times on each thread count with friction
 //! and Munjiza's potential, as in the compress stage. With `--rounds R` the timed steps are run in
@@ -147,6 +148,17 @@ fn main() {
                 s.derived.active_tris.len(),
                 s.model.surface.len(),
                 s.state.pairs.len()
+            );
+            // the margin of the stage's step on the loaded geometry (the stage set its step
+            // from the geometry at its start)
+            let c = fdem::solver::timestep::critical(&s);
+            println!(
+                "stage step {:.4e} s; critical step of the loaded state {:.4e} s (element {:.4e}, contact {:.4e}): the step is {:.3} of it",
+                st.step_dt(),
+                c.min(),
+                c.element,
+                c.contact,
+                st.step_dt() / c.min()
             );
             (st.step_dt(), [g[0] / k, g[1] / k])
         }
