@@ -37,11 +37,21 @@ impl NearPairs {
         self.start.last().map_or(0, |&n| n as usize)
     }
 
-    /// The near-pair indices of each chunk, in chunk order.
-    pub(crate) fn per_chunk(&self) -> Vec<&[u16]> {
+    /// Per chunk, in chunk order: its near-pair indices and its part of the near pairs'
+    /// `forces` (the chunks' disjoint runs of `Solver::pair_forces`).
+    pub(crate) fn per_chunk<'a>(
+        &'a self,
+        forces: &'a mut [PairForces],
+    ) -> Vec<(&'a [u16], &'a mut [PairForces])> {
+        let mut rest = forces;
         self.start
             .windows(2)
-            .map(|w| &self.index[w[0] as usize..w[1] as usize])
+            .map(|w| {
+                let (a, b) = (w[0] as usize, w[1] as usize);
+                let (part, tail) = std::mem::take(&mut rest).split_at_mut(b - a);
+                rest = tail;
+                (&self.index[a..b], part)
+            })
             .collect()
     }
 }

@@ -22,7 +22,7 @@
 //! their busy time (summed over the chunks): element = CST kernel + gather of its forces, contact
 //! = pair kernel + adding its forces, integration = the node update.
 
-use super::pairs::{PairChunk, PairForces, PAIR_CHUNK};
+use super::pairs::{PairChunk, PAIR_CHUNK};
 use super::{Pair, Solver, StepSettings};
 use crate::contact::broad;
 use crate::contact::PairOutcome;
@@ -206,17 +206,15 @@ impl Solver {
             &mut self.pair_out,
             &mut self.scratch.pair_chunks,
         );
-        let near = self.scratch.near.per_chunk();
-        let forces = near_slices(&mut self.pair_forces, &self.scratch.near.start);
+        let near = self.scratch.near.per_chunk(&mut self.pair_forces);
         let contacts = || -> Duration {
             pairs
                 .par_chunks_mut(PAIR_CHUNK)
                 .zip(pair_out.par_chunks_mut(PAIR_CHUNK))
                 .zip(near)
-                .zip(forces)
                 .zip(chunks.par_iter_mut())
                 .with_max_len(1)
-                .map(|((((ps, outs), near), fs), pc)| {
+                .map(|(((ps, outs), (near, fs)), pc)| {
                     let t0 = Instant::now();
                     pass.run(ps, outs, near, fs, pc);
                     t0.elapsed()
@@ -452,20 +450,6 @@ impl Solver {
         self.state.travel += 2.0 * vmax2.sqrt() * dt;
         (ke, busy)
     }
-}
-
-/// `forces` cut into the near pairs of each pair chunk (`start`, see
-/// [`super::pairs::NearPairs`]): the chunks' disjoint parts, in chunk order.
-fn near_slices<'a>(forces: &'a mut [PairForces], start: &[u32]) -> Vec<&'a mut [PairForces]> {
-    let mut rest = forces;
-    start
-        .windows(2)
-        .map(|w| {
-            let (part, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) as usize);
-            rest = tail;
-            part
-        })
-        .collect()
 }
 
 /// Internal forces (and viscous power when `track`) of one chunk of active triangles, with the
