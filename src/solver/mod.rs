@@ -241,8 +241,7 @@ impl Solver {
             }
             self.pair_out[i] = r.out;
             if pairs[i].near {
-                let (a, b) = (r.fa, r.fb);
-                self.pair_forces[rank[i]] = [a[0], a[1], a[2], b[0], b[1], b[2]];
+                self.pair_forces[rank[i]] = pairs::join(&r.fa, &r.fb);
             }
         }
     }

@@ -267,10 +267,16 @@ impl PairPass<'_> {
 #[inline]
 fn touching_forces(out: &PairOutcome, fa: &[Vec2; 3], fb: &[Vec2; 3]) -> PairForces {
     if out.touching {
-        [fa[0], fa[1], fa[2], fb[0], fb[1], fb[2]]
+        join(fa, fb)
     } else {
         [[0.0; 2]; 6]
     }
+}
+
+/// Triangle a's and b's nodal forces in [`PairForces`] order.
+#[inline]
+pub(crate) fn join(fa: &[Vec2; 3], fb: &[Vec2; 3]) -> PairForces {
+    [fa[0], fa[1], fa[2], fb[0], fb[1], fb[2]]
 }
 
 impl PairChunk {
