@@ -1,14 +1,21 @@
 //! The contact part of the time step (docs/theory.md §5.2), measured: bodies held in contact by
-//! gravity are run by the solver at Δt = f × the automatic critical step (the smallest of the
-//! element limit and the contact estimate h√(ρ/p_n)) and bisection on f gives the measured
-//! stability limit. The estimate is safe when the limit is at least 1 × the automatic step.
+//! gravity are run by the solver at Δt = f × the critical step Δt_crit (the per-triangle
+//! combination of the element limit and the contact estimate h√(ρ/p_n)) and bisection on f gives
+//! the measured stability limit. Δt_crit is an estimate, not a bound: the rows show how far the
+//! measured limit lies from it, and each passes when the limit is at least the default safety
+//! factor (`solver.safety`), i.e. when the default automatic step is stable.
 //!
-//! Three arrangements: a triangle resting on a fixed floor; two triangles pressed together in
-//! the corner of two fixed walls (gravity normal to their common edge, so nothing slides); and a
-//! sliver lying on a large free triangle in the same corner. Each runs undamped and with the
-//! paper's damping, at penalties p_n = E and 10 E (p_t = p_n / 2), where the contact estimate
-//! sets the step. The run is unstable when the kinetic energy of its last 500 steps exceeds
-//! 10⁴ × that of its first 500 or turns NaN (a stable run oscillates about its rest state).
+//! Four arrangements: a triangle resting on a fixed floor; two triangles pressed together in
+//! the corner of two fixed walls (gravity normal to their common edge, so nothing slides); a
+//! sliver lying on a large free triangle in the same corner; and a triangle's corner seated
+//! flush in a notch of the same angle between two fixed triangles (one node in two contacts,
+//! the fines' corner wedged between coarse grains). Each runs undamped and with the paper's
+//! damping, at penalties p_n = E and 10 E (p_t = p_n / 2), where the contact estimate sets the
+//! step. The run is unstable when its kinetic energy turns NaN or, at any step of 20,000 after
+//! the first 200, exceeds 10 × the reference: the largest kinetic energy of those first 200
+//! steps plus the weight times the rest overlap (10⁻⁴ h, `gravity`). A stable run oscillates
+//! about its rest state; an unstable one pumps energy into the contact until the body bounces
+//! or blows up (`docs/stability.md`, "The contact step rows' criterion").
 
 use super::elastic::row;
 use super::{settings, setup, Row};
@@ -19,7 +26,9 @@ use std::time::Instant;
 const H: f64 = 1e-3;
 const E: f64 = 20e9;
 const RHO: f64 = 2180.0;
-const STEPS: usize = 4000;
+const STEPS: usize = 20_000;
+/// Steps whose kinetic energy sets the reference of `stable`.
+const LANDING: usize = 200;
 
 /// One arrangement: its bodies (TOML) and the direction of gravity.
 struct Arrangement {
@@ -85,7 +94,26 @@ fn arrangements() -> Vec<Arrangement> {
             bodies: sliver,
             gravity_dir: [-s2, -s2],
         },
+        Arrangement {
+            name: "corner in a notch",
+            bodies: corner_in_notch(60.0),
+            gravity_dir: [0.0, -1.0],
+        },
     ]
+}
+
+/// An isosceles triangle of height h and apex angle `deg`, apex down at the origin, seated in a
+/// notch of the same opening between two fixed triangles whose faces (3h long) run along its
+/// sides: the apex node presses into both, each side lies on one face.
+fn corner_in_notch(deg: f64) -> String {
+    let half = (deg / 2.0).to_radians();
+    let (sx, sy) = (half.sin(), half.cos());
+    let l = 3.0 * H;
+    let left = pts(&[[0.0, 0.0], [-l * sx, l * sy], [-l * sx - H, 0.0]]);
+    let right = pts(&[[0.0, 0.0], [l * sx + H, 0.0], [l * sx, l * sy]]);
+    let w = H * half.tan();
+    let tri = pts(&[[0.0, 0.0], [w, H], [-w, H]]);
+    body("t", &tri, false) + &body("left", &left, true) + &body("right", &right, true)
 }
 
 fn build(a: &Arrangement, ratio: f64, eta: f64) -> Solver {
@@ -105,7 +133,7 @@ fn gravity(a: &Arrangement, ratio: f64) -> [f64; 2] {
     [g * a.gravity_dir[0], g * a.gravity_dir[1]]
 }
 
-/// Whether the arrangement stays bounded at `f` × the automatic step.
+/// Whether the arrangement stays bounded at `f` × the critical step (the module doc's criterion).
 fn stable(a: &Arrangement, ratio: f64, eta: f64, f: f64) -> bool {
     let mut s = build(a, ratio, eta);
     let c = timestep::critical(&s);
@@ -117,21 +145,30 @@ fn stable(a: &Arrangement, ratio: f64, eta: f64, f: f64) -> bool {
         let k = n as f64;
         *v = [v0 * (1.3 * k + 0.1).sin(), v0 * (2.1 * k + 0.7).cos()];
     }
+    // the weight of the free bodies over the rest overlap of 10⁻⁴ h
+    let weight: f64 = s
+        .derived
+        .free_nodes
+        .iter()
+        .map(|&n| s.model.mass[n as usize])
+        .sum::<f64>()
+        * g[0].hypot(g[1]);
+    let rest = weight * 1e-4 * H;
     let set = settings(dt, g);
-    let (mut first, mut last) = (0.0f64, 0.0f64);
+    let mut landing = 0.0f64;
     for i in 0..STEPS {
         s.step(&set);
         let e = energy::kinetic(&s);
         if !e.is_finite() {
             return false;
         }
-        if i < 500 {
-            first = first.max(e);
-        } else if i >= STEPS - 500 {
-            last = last.max(e);
+        if i < LANDING {
+            landing = landing.max(e);
+        } else if e > 10.0 * (landing + rest) {
+            return false;
         }
     }
-    last < 1e4 * first
+    true
 }
 
 /// The measured limit of `a` as a multiple of the automatic step, and whether the contact
@@ -161,8 +198,9 @@ fn measured_limit(a: &Arrangement, ratio: f64, eta: f64) -> (f64, bool) {
     (lo, contact_sets)
 }
 
-/// The rows: measured limit / automatic step, expected ≥ 1 (shown as min(ratio, 1) against 1
-/// at zero tolerance; the measured ratio itself is in the quantity's label).
+/// The rows: measured limit / Δt_crit, expected ≥ the default safety factor γ (shown as
+/// min(ratio/γ, 1) against 1 at zero tolerance; the measured ratio itself is in the quantity's
+/// label).
 pub fn contact_limit(quick: bool) -> Vec<Row> {
     let cases: &[(usize, f64, f64)] = if quick {
         &[(0, 1.0, 0.0), (1, 10.0, 0.0)]
@@ -177,8 +215,12 @@ pub fn contact_limit(quick: bool) -> Vec<Row> {
             (2, 1.0, 0.0),
             (2, 10.0, 0.0),
             (2, 10.0, 4078.0),
+            (3, 1.0, 0.0),
+            (3, 10.0, 0.0),
+            (3, 10.0, 4078.0),
         ]
     };
+    let gamma = crate::case::defaults::SAFETY;
     let all = arrangements();
     let mut rows = Vec::new();
     for &(i, ratio, eta) in cases {
@@ -189,11 +231,11 @@ pub fn contact_limit(quick: bool) -> Vec<Row> {
         let mut r = row(
             "contact step",
             &format!(
-                "{} pn/E {ratio} eta {eta} ({by}): dt_max/dt_auto {m:.3} >= 1",
+                "{} pn/E {ratio} eta {eta} ({by}): dt_max/dt_crit {m:.3} >= default safety {gamma}",
                 a.name
             ),
             1.0,
-            m.min(1.0),
+            (m / gamma).min(1.0),
             0.0,
         );
         r.seconds = t0.elapsed().as_secs_f64();
@@ -204,7 +246,7 @@ pub fn contact_limit(quick: bool) -> Vec<Row> {
 
 #[cfg(test)]
 mod tests {
-    /// The automatic step (the combined limit) is stable in contact.
+    /// The default automatic step (γ × the combined limit) is stable in contact.
     #[test]
     fn automatic_step_is_stable_in_contact() {
         for r in super::contact_limit(true) {
