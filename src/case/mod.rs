@@ -4,6 +4,7 @@
 //! validates (`validate::validate`); everything after it may trust the values. Every default
 //! is in [`defaults`] (and in the key table of `docs/case-format.md`, checked against it).
 
+pub mod advice;
 pub mod defaults;
 pub(crate) mod load;
 pub(crate) mod raw;

@@ -86,6 +86,9 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         );
     }
     print_stages(&case, &mut solver, height)?;
+    for w in case::advice::time_step(&case) {
+        println!("warning: {w}");
+    }
     println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
     Ok(())
 }

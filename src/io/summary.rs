@@ -49,7 +49,8 @@ pub struct Summary {
     pub secant_modulus: Option<Option<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub k0_incremental: Option<Option<f64>>,
-    /// Every stage's warnings, in stage order.
+    /// The case's time-step warnings (`crate::case::advice`), then every stage's warnings, in
+    /// stage order.
     pub warnings: Vec<String>,
     /// `fdem run`: the fingerprint of every setting that shapes the results (the checkpoint's,
     /// seed included); `fdem run --replicas --resume` keeps a finished replica only when its

@@ -70,6 +70,9 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
         probe.set_motion(stage::stage_motion(&probe, st));
         stage::time_step(case, &probe, st)?;
     }
+    for w in crate::case::advice::time_step(case) {
+        log::warn!("{w}");
+    }
     let history = body_history(case, &scene, &solver)?;
     let checkpoint = if opts.resume {
         Some(checkpoint::read(case, &case.run.output)?)
@@ -188,12 +191,14 @@ fn run_stages(
 /// The run's results from its last compress stage: modulus and K0 in the summary, and the
 /// stress–strain plot.
 fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
-    summary.warnings = writer
-        .stages_done
-        .iter()
-        .filter_map(|s| s.compress.as_ref())
-        .flat_map(|c| c.warnings.iter().cloned())
-        .collect();
+    summary.warnings = crate::case::advice::time_step(case);
+    summary.warnings.extend(
+        writer
+            .stages_done
+            .iter()
+            .filter_map(|s| s.compress.as_ref())
+            .flat_map(|c| c.warnings.iter().cloned()),
+    );
     let Some(last) = writer
         .stages_done
         .iter()
