@@ -15,7 +15,8 @@ pub const CONTACT_LIMIT_DAMPED: f64 = 0.77;
 /// relax at 0.6 on 5 of 5 packings and ran at 0.366 on 5 of 5 (`docs/stability.md`).
 pub const CONTACT_LIMIT_UNDAMPED: f64 = 0.42;
 
-/// The case's time-step warnings, one per condition, naming the stages it applies to.
+/// The case's time-step warning (none or one): the stages whose safety factor exceeds the
+/// measured limit, the undamped one where any material has `damping = 0`.
 pub fn time_step(case: &Case) -> Vec<String> {
     if case.solver.time_step != TimeStep::Auto {
         return Vec::new();
