@@ -147,3 +147,33 @@ fn seating_stress_seats_the_platen_while_the_sample_relaxes() {
         "lifted platen stress {free} Pa: {lifted}"
     );
 }
+
+/// The time-step advice reaches `summary.json`: the undamped block at the default safety (0.2)
+/// gets no warning; at 0.5, above the smallest undamped contact limit that `fdem verify`
+/// measures (0.42 × the critical step), the top level's `warnings` names the stage.
+#[test]
+fn undamped_contact_above_the_measured_limit_is_warned_in_the_summary() {
+    let d = Dir::new();
+    d.write("block.toml", BLOCK_ON_FLOOR);
+    let warnings = |out: &str, sets: &[&str]| {
+        let mut args = vec!["run", "block.toml", "--quiet", "--output", out];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = d.fdem(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        s["warnings"].as_array().unwrap().clone()
+    };
+    assert!(warnings("plain", &["stage.relax.max_steps=10"]).is_empty());
+    let w = warnings("fast", &["stage.relax.max_steps=10", "solver.safety=0.5"]);
+    assert_eq!(w.len(), 1, "{w:?}");
+    let text = w[0].as_str().unwrap();
+    assert!(
+        text.contains("0.42") && text.contains("relax (0.5)") && text.contains("damping = 0"),
+        "{text}"
+    );
+}
