@@ -43,21 +43,24 @@ energy_every = 0
 body_history = ["bottom"]
 "#;
 
-/// The floor's vertical force in the last row of bodies.csv, and the stage's summary.
-fn relax(d: &Dir, out: &str, sets: &[&str]) -> (f64, serde_json::Value) {
-    let mut args = vec!["run", "block.toml", "--quiet", "--output", out];
+/// `fdem run FILE` into `out` with `sets`, expected to succeed; its summary.json.
+fn run(d: &Dir, file: &str, out: &str, sets: &[&str]) -> serde_json::Value {
+    let mut args = vec!["run", file, "--quiet", "--output", out];
     for s in sets {
         args.extend(["--set", s]);
     }
     let o = d.fdem(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    serde_json::from_str(&std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap())
+        .unwrap()
+}
+
+/// The floor's vertical force in the last row of bodies.csv, and the stage's summary.
+fn relax(d: &Dir, out: &str, sets: &[&str]) -> (f64, serde_json::Value) {
+    let summary = run(d, "block.toml", out, sets);
     let csv = std::fs::read_to_string(d.path().join(out).join("bodies.csv")).unwrap();
     let last = csv.lines().last().unwrap();
     let fy: f64 = last.split(',').nth(9).unwrap().parse().unwrap();
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
-    )
-    .unwrap();
     (fy, summary["stages"][0].clone())
 }
 
@@ -101,18 +104,9 @@ fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {
     let case = text[..cut].replace("output = \"../out/tiny-granular\"", "output = \"out\"")
         + "[output]\nframe_every = 0\nenergy_every = 0\n";
     d.write("tiny.toml", &case);
-    let mut args = vec!["run", "tiny.toml", "--quiet", "--output", out];
-    args.extend(["--set", "stage.relax.until_force_ratio=0.01"]);
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let o = d.fdem(&args);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
-    )
-    .unwrap();
-    summary["stages"][1].clone()
+    let mut all = vec!["stage.relax.until_force_ratio=0.01"];
+    all.extend_from_slice(sets);
+    run(d, "tiny.toml", out, &all)["stages"][1].clone()
 }
 
 /// `seating_stress` (docs/validation/equilibrium.md): the relax stage seats the top platen and
@@ -156,17 +150,10 @@ fn undamped_contact_above_the_measured_limit_is_warned_in_the_summary() {
     let d = Dir::new();
     d.write("block.toml", BLOCK_ON_FLOOR);
     let warnings = |out: &str, sets: &[&str]| {
-        let mut args = vec!["run", "block.toml", "--quiet", "--output", out];
-        for s in sets {
-            args.extend(["--set", s]);
-        }
-        let o = d.fdem(&args);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let s: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap(),
-        )
-        .unwrap();
-        s["warnings"].as_array().unwrap().clone()
+        run(&d, "block.toml", out, sets)["warnings"]
+            .as_array()
+            .unwrap()
+            .clone()
     };
     assert!(warnings("plain", &["stage.relax.max_steps=10"]).is_empty());
     let w = warnings("fast", &["stage.relax.max_steps=10", "solver.safety=0.5"]);

@@ -149,14 +149,7 @@ pub fn begin(s: &mut Solver, stage: &Stage, records: &mut Records, step: u64) ->
 /// The weight of the free bodies under the stage's gravity: Σ m g over their nodes, with the
 /// true masses (gravity is applied as g/κ to masses κ× the true ones).
 pub(super) fn weight(s: &Solver, stage: &Stage) -> [f64; 2] {
-    let w = s.state.weight_mass.as_deref().unwrap_or(&s.model.mass);
-    let m: f64 = s
-        .derived
-        .free_nodes
-        .iter()
-        .map(|&n| w[n as usize])
-        .sum::<f64>()
-        / stage.mass_scaling;
+    let m = s.free_mass() / stage.mass_scaling;
     [m * stage.gravity[0], m * stage.gravity[1]]
 }
 

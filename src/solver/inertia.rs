@@ -119,6 +119,17 @@ impl Solver {
         })
     }
 
+    /// The mass of the free bodies' nodes without selective additions: κ × the true mass (the
+    /// weights are this over κ times gravity).
+    pub(crate) fn free_mass(&self) -> f64 {
+        let w = self
+            .state
+            .weight_mass
+            .as_deref()
+            .unwrap_or(&self.model.mass);
+        self.derived.free_nodes.iter().map(|&n| w[n as usize]).sum()
+    }
+
     /// Removes selective mass scaling: the nodal masses return to (κ ×) the true ones.
     pub(crate) fn clear_selective_mass(&mut self) {
         if let Some(w) = self.state.weight_mass.take() {

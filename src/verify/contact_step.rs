@@ -146,13 +146,7 @@ fn stable(a: &Arrangement, ratio: f64, eta: f64, f: f64) -> bool {
         *v = [v0 * (1.3 * k + 0.1).sin(), v0 * (2.1 * k + 0.7).cos()];
     }
     // the weight of the free bodies over the rest overlap of 10⁻⁴ h
-    let weight: f64 = s
-        .derived
-        .free_nodes
-        .iter()
-        .map(|&n| s.model.mass[n as usize])
-        .sum::<f64>()
-        * g[0].hypot(g[1]);
+    let weight = s.free_mass() * g[0].hypot(g[1]);
     let rest = weight * 1e-4 * H;
     let set = settings(dt, g);
     let mut landing = 0.0f64;
@@ -171,7 +165,7 @@ fn stable(a: &Arrangement, ratio: f64, eta: f64, f: f64) -> bool {
     true
 }
 
-/// The measured limit of `a` as a multiple of the automatic step, and whether the contact
+/// The measured limit of `a` as a multiple of the critical step, and whether the contact
 /// estimate set that step.
 fn measured_limit(a: &Arrangement, ratio: f64, eta: f64) -> (f64, bool) {
     let s = build(a, ratio, eta);

@@ -96,13 +96,7 @@ fn weights_stay_true_the_floor_carries_the_true_weight_at_rest() {
     let mut reactions = Vec::new();
     for q in [0.0, 0.4] {
         let mut s = solver();
-        let weight: f64 = s
-            .derived
-            .free_nodes
-            .iter()
-            .map(|&n| s.model.mass[n as usize])
-            .sum::<f64>()
-            * g;
+        let weight = s.free_mass() * g;
         s.set_selective_mass(q);
         let dt = 0.2 * timestep::critical(&s).min();
         let set = StepSettings {
