@@ -164,3 +164,30 @@ fn undamped_contact_above_the_measured_limit_is_warned_in_the_summary() {
         "{text}"
     );
 }
+
+/// A fixed `solver.time_step` is judged by its fraction of the stage's critical step (read here
+/// from the automatic step at safety 0.2): at 0.9 of it the undamped block is warned, with the
+/// step that would sit at the measured limit; at 0.3 not.
+#[test]
+fn a_fixed_step_above_the_measured_limit_is_warned_in_the_summary() {
+    let d = Dir::new();
+    d.write("block.toml", BLOCK_ON_FLOOR);
+    let auto = run(&d, "block.toml", "auto", &["stage.relax.max_steps=10"]);
+    let critical = auto["stages"][0]["time_step"].as_f64().unwrap() / 0.2;
+    let warnings = |out: &str, fraction: f64| {
+        let set = format!("solver.time_step={:e}", fraction * critical);
+        run(&d, "block.toml", out, &["stage.relax.max_steps=10", &set])["warnings"]
+            .as_array()
+            .unwrap()
+            .clone()
+    };
+    assert!(warnings("slow", 0.3).is_empty());
+    let w = warnings("fast", 0.9);
+    assert_eq!(w.len(), 1, "{w:?}");
+    let text = w[0].as_str().unwrap();
+    let suggested = format!("{:.3e} s or less", 0.42 * critical);
+    assert!(
+        text.contains("relax (0.9)") && text.contains(&suggested),
+        "{text} (expected {suggested})"
+    );
+}

@@ -15,10 +15,14 @@ pub const CONTACT_LIMIT_DAMPED: f64 = 0.77;
 /// relax at 0.6 on 5 of 5 packings and ran at 0.366 on 5 of 5 (`docs/stability.md`).
 pub const CONTACT_LIMIT_UNDAMPED: f64 = 0.42;
 
-/// The case's time-step warning (none or one): the stages whose safety factor exceeds the
-/// measured limit, the undamped one where any material has `damping = 0`.
-pub fn time_step(case: &Case) -> Vec<String> {
-    if case.solver.time_step != TimeStep::Auto {
+/// The case's time-step warning (none or one): the stages whose step exceeds the measured limit
+/// as a fraction of their critical step, the undamped limit where any material has
+/// `damping = 0`. `fractions` holds each stage's fraction (`protocol::stage::step_fraction`:
+/// its safety factor for the automatic step, Δt / Δt_crit for a fixed one). No warning where
+/// nothing can come into contact (one body without `[fracture]`).
+pub fn time_step(case: &Case, fractions: &[f64]) -> Vec<String> {
+    let contacts = case.sample.is_some() || case.bodies.len() > 1 || case.fracture.is_some();
+    if !contacts {
         return Vec::new();
     }
     let undamped: Vec<&str> = case
@@ -41,66 +45,121 @@ pub fn time_step(case: &Case) -> Vec<String> {
     let above: Vec<String> = case
         .stages
         .iter()
-        .map(|st| (st, st.safety.unwrap_or(case.solver.safety)))
-        .filter(|&(_, g)| g > limit)
-        .map(|(st, g)| format!("{} ({g})", st.name))
+        .zip(fractions)
+        .filter(|&(_, &g)| g > limit)
+        .map(|(st, g)| format!("{} ({})", st.name, round3(*g)))
         .collect();
     if above.is_empty() {
         return Vec::new();
     }
+    let (what_step, fix) = match case.solver.time_step {
+        TimeStep::Auto => (
+            "safety factor",
+            format!("lower solver.safety (or the stage's safety) to {limit} or less"),
+        ),
+        TimeStep::Fixed(dt) => {
+            let worst = fractions.iter().fold(0.0f64, |a, &g| a.max(g));
+            (
+                "fixed time step, as a fraction of the critical step,",
+                format!(
+                    "lower solver.time_step ({dt:e} s) to {:.3e} s or less, or use \"auto\"",
+                    dt * limit / worst
+                ),
+            )
+        }
+    };
     vec![format!(
-        "safety factor above {limit} in stage(s) {}: the automatic step is an estimate, and \
-         `fdem verify` measures contact going unstable at {limit} x the critical step {what} \
-         (docs/stability.md); lower solver.safety (or the stage's safety) to {limit} or less",
+        "{what_step} above {limit} in stage(s) {}: the critical step is an estimate, and \
+         `fdem verify` measures contact going unstable at {limit} x it {what} \
+         (docs/stability.md); {fix}",
         above.join(", ")
     )]
+}
+
+/// `x` to three significant decimals, for the message (a safety factor prints as written).
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const TWO_BODIES: &str =
+        "[[body]]\nname = \"b\"\npolygon = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\n\
+         [[body]]\nname = \"c\"\npolygon = [[0.0, 2.0], [1.0, 2.0], [0.0, 3.0]]\n";
+
     fn case(extra: &str) -> Case {
         case_with(extra, "safety = 0.8")
     }
 
     fn case_with(extra: &str, late: &str) -> Case {
+        case_of(extra, late, TWO_BODIES)
+    }
+
+    fn case_of(extra: &str, late: &str, bodies: &str) -> Case {
         let text = format!(
-            "[materials.rock]\ndensity = 2000.0\nyoung = 1e9\n{extra}\n\
-             [[body]]\nname = \"b\"\npolygon = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\n\
+            "[materials.rock]\ndensity = 2000.0\nyoung = 1e9\n{extra}\n{bodies}\
              [[stage]]\nkind = \"relax\"\n[[stage]]\nkind = \"relax\"\nname = \"late\"\n{late}\n"
         );
         crate::case::from_text("advice.toml", &text).unwrap()
     }
 
+    /// The automatic step's fractions: each stage's safety factor.
+    fn auto(c: &Case) -> Vec<String> {
+        let f: Vec<f64> = c
+            .stages
+            .iter()
+            .map(|st| st.safety.unwrap_or(c.solver.safety))
+            .collect();
+        time_step(c, &f)
+    }
+
     #[test]
     fn warns_where_the_measured_limits_say_so() {
         // damped: only the stage above the damped limit
-        let w = time_step(&case(""));
+        let w = auto(&case(""));
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(
             w[0].contains("late (0.8)") && !w[0].contains("relax (0.2)"),
             "{w:?}"
         );
         // damped at 0.6, the paper's: below the damped limit
-        assert!(time_step(&case_with("[solver]\nsafety = 0.6", "")).is_empty());
+        assert!(auto(&case_with("[solver]\nsafety = 0.6", "")).is_empty());
         // undamped at the default safety 0.2: only the stage at 0.8
-        let w = time_step(&case("damping = 0.0"));
+        let w = auto(&case("damping = 0.0"));
         assert!(
             w.len() == 1 && w[0].contains("rock") && !w[0].contains("relax (0.2)"),
             "{w:?}"
         );
         // undamped at 0.6: both stages
-        let w = time_step(&case("damping = 0.0\n[solver]\nsafety = 0.6"));
+        let w = auto(&case("damping = 0.0\n[solver]\nsafety = 0.6"));
         assert!(
             w[0].contains("relax (0.6)") && w[0].contains("late (0.8)"),
             "{w:?}"
         );
-        // a fixed step: no advice on the automatic one
-        let fixed = case_with(
-            "damping = 0.0\n[solver]\ntime_step = 1e-7\nsafety = 0.6",
-            "",
+        // one body without [fracture]: nothing can touch, no contact limit to warn about
+        let one = case_of(
+            "damping = 0.0",
+            "safety = 0.8",
+            "[[body]]\nname = \"b\"\npolygon = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\n",
         );
-        assert!(time_step(&fixed).is_empty());
+        assert!(auto(&one).is_empty());
+    }
+
+    #[test]
+    fn a_fixed_step_is_judged_by_its_fraction_of_the_critical_step() {
+        let fixed = case_with("damping = 0.0\n[solver]\ntime_step = 1e-7", "");
+        // 0.3 and 0.4 of the stages' critical steps: below the undamped limit
+        assert!(time_step(&fixed, &[0.3, 0.4]).is_empty());
+        // 0.5 in the second stage: warned, with the step that would be at the limit there
+        let w = time_step(&fixed, &[0.3, 0.5]);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("late (0.5)")
+                && !w[0].contains("relax (0.3)")
+                && w[0].contains("8.400e-8 s or less"),
+            "{w:?}"
+        );
     }
 }

@@ -85,8 +85,8 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
             first.element, first.contact, first.min()
         );
     }
-    print_stages(&case, &mut solver, height)?;
-    for w in case::advice::time_step(&case) {
+    let fractions = print_stages(&case, &mut solver, height)?;
+    for w in case::advice::time_step(&case, &fractions) {
         println!("warning: {w}");
     }
     println!("checked in {:.2} s", t0.elapsed().as_secs_f64());
@@ -94,16 +94,19 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
 }
 
 /// One line per stage: its time step, mass scaling, step count (bounded or estimated), the
-/// simulated time and the run time at [`ASSUMED_TRIANGLE_STEPS_PER_SECOND`].
+/// simulated time and the run time at [`ASSUMED_TRIANGLE_STEPS_PER_SECOND`]. Returns each
+/// stage's step as a fraction of its critical step (`stage::step_fraction`).
 fn print_stages(
     case: &case::Case,
     solver: &mut crate::solver::Solver,
     height: f64,
-) -> Result<(), Failure> {
+) -> Result<Vec<f64>, Failure> {
+    let mut fractions = Vec::with_capacity(case.stages.len());
     for st in &case.stages {
         solver.set_motion(stage::stage_motion(solver, st));
         let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
         let dt = stage::time_step(case, solver, st)?;
+        fractions.push(stage::step_fraction(case, solver, st)?);
         let tris = solver.derived.active_tris.len();
         let steps = match st.kind {
             // a biaxial stage's loading phase (consolidation comes on top)
@@ -150,7 +153,7 @@ fn print_stages(
             human(secs)
         );
     }
-    Ok(())
+    Ok(fractions)
 }
 
 /// How `check` names a stage's mass scaling.

@@ -64,13 +64,8 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     let t0 = Instant::now();
     let scene = crate::scene::build(case)?;
     let mut solver = build::for_scene(case, &scene);
-    // refuse a fixed time step above any stage's critical estimate before writing anything
-    for st in &case.stages {
-        let mut probe = Solver::new(solver.model.clone(), solver.config.law);
-        probe.set_motion(stage::stage_motion(&probe, st));
-        stage::time_step(case, &probe, st)?;
-    }
-    for w in crate::case::advice::time_step(case) {
+    let advice = time_step_advice(case, &solver)?;
+    for w in &advice {
         log::warn!("{w}");
     }
     let history = body_history(case, &scene, &solver)?;
@@ -117,9 +112,25 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     ctx.records
         .flush(case.output.energy_every > 0, !ctx.history.is_empty())?;
     summary.fracture = breakage::summary(&solver);
+    summary.warnings = advice;
     results(case, &writer, &mut summary)?;
     summary.write(case)?;
     outcome
+}
+
+/// Refuses a fixed time step above any stage's critical estimate before anything is written,
+/// and returns the time-step warning (`case::advice`) from each stage's step as a fraction of
+/// its critical step, on the scene as built, with the stage's motions and mass scaling (as
+/// `fdem check` prints them).
+fn time_step_advice(case: &Case, solver: &Solver) -> Result<Vec<String>, Failure> {
+    let mut fractions = Vec::with_capacity(case.stages.len());
+    for st in &case.stages {
+        let mut probe = Solver::new(solver.model.clone(), solver.config.law);
+        probe.set_motion(stage::stage_motion(&probe, st));
+        probe.set_inertia(st.mass_scaling, st.selective_mass_scaling);
+        fractions.push(stage::step_fraction(case, &probe, st)?);
+    }
+    Ok(crate::case::advice::time_step(case, &fractions))
 }
 
 /// The bodies listed in `output.body_history`, by index.
@@ -191,7 +202,6 @@ fn run_stages(
 /// The run's results from its last compress stage: modulus and K0 in the summary, and the
 /// stress–strain plot.
 fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
-    summary.warnings = crate::case::advice::time_step(case);
     summary.warnings.extend(
         writer
             .stages_done

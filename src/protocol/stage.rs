@@ -240,6 +240,20 @@ pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure>
     }
 }
 
+/// The stage's time step as a fraction of its critical step on the solver's state: its safety
+/// factor for the automatic step, Δt / Δt_crit for a fixed one (refused above 1, as in
+/// [`time_step`]), 0 where nothing is deformable. What `case::advice` compares with the
+/// measured limits.
+pub fn step_fraction(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
+    let dt = time_step(case, s, stage)?;
+    let crit = timestep::critical(s).min();
+    Ok(match case.solver.time_step {
+        _ if !crit.is_finite() => 0.0,
+        TimeStep::Auto => safety(case, stage),
+        TimeStep::Fixed(_) => dt / crit,
+    })
+}
+
 /// Writes checkpoints (the run driver implements it; `()` writes none).
 pub trait Saver {
     fn save(&mut self, s: &Solver, stage: &StageState, ctx: &Context) -> Result<(), Failure>;
