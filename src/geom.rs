@@ -145,6 +145,15 @@ pub(crate) fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     None
 }
 
+/// Whether the bounding boxes of two triangles overlap (touching counts).
+pub(crate) fn boxes_overlap(a: &[Vec2; 3], b: &[Vec2; 3]) -> bool {
+    (0..2).all(|k| {
+        let lo = |t: &[Vec2; 3]| t[0][k].min(t[1][k]).min(t[2][k]);
+        let hi = |t: &[Vec2; 3]| t[0][k].max(t[1][k]).max(t[2][k]);
+        lo(a) <= hi(b) && lo(b) <= hi(a)
+    })
+}
+
 /// Area of the intersection of two counter-clockwise triangles (Sutherland–Hodgman clipping).
 pub(crate) fn triangle_overlap_area(a: &[Vec2; 3], b: &[Vec2; 3]) -> f64 {
     triangle_overlap(a, b).0

@@ -91,6 +91,56 @@ impl Scene {
     pub(crate) fn nodes(&self) -> usize {
         self.bodies.iter().map(|b| b.mesh.nodes.len()).sum()
     }
+
+    /// Warnings for the pairs of `[[body]]` entries (not generated particles) that overlap as
+    /// placed: the contact penalty pushes them apart at once, which usually inverts an element
+    /// in the first steps. Pairs of walls, and pairs of which neither body is free, are left
+    /// out (they never push each other); edges that only touch have no overlap area.
+    pub(crate) fn overlapping_bodies(&self) -> Vec<String> {
+        let outline = |b: &SceneBody| !matches!(b.kind, BodyKind::Particle { .. });
+        let tris = |b: &SceneBody| -> Vec<[Vec2; 3]> {
+            let n = &b.mesh.nodes;
+            let t = b.mesh.tris.iter();
+            t.map(|t| [n[t[0] as usize], n[t[1] as usize], n[t[2] as usize]])
+                .collect()
+        };
+        let mut out = Vec::new();
+        for (i, a) in self.bodies.iter().enumerate().filter(|(_, b)| outline(b)) {
+            for b in self.bodies[i + 1..].iter().filter(|b| outline(b)) {
+                let walls = matches!(a.kind, BodyKind::Wall) && matches!(b.kind, BodyKind::Wall);
+                let held = a.motion != Motion::Free && b.motion != Motion::Free;
+                if walls || held {
+                    continue;
+                }
+                let (ta, tb) = (tris(a), tris(b));
+                let area = |ts: &[[Vec2; 3]]| -> f64 {
+                    ts.iter()
+                        .map(|x| geom::tri_area(x[0], x[1], x[2]).abs())
+                        .sum()
+                };
+                let mut shared = 0.0;
+                for x in &ta {
+                    for y in tb.iter().filter(|y| geom::boxes_overlap(x, y)) {
+                        shared += geom::triangle_overlap_area(x, y);
+                    }
+                }
+                let smaller = area(&ta).min(area(&tb));
+                if shared > 1e-9 * smaller {
+                    out.push(format!(
+                        "bodies '{}' and '{}' overlap as placed ({:.3e} m², {:.1} % of the \
+                         smaller): the contact penalty will push them apart at once, which \
+                         usually inverts an element in the first steps; move them apart or \
+                         let them touch along an edge",
+                        a.name,
+                        b.name,
+                        shared,
+                        100.0 * shared / smaller
+                    ));
+                }
+            }
+        }
+        out
+    }
 }
 
 /// Largest distance between two vertices: the body's "diameter".

@@ -125,3 +125,53 @@ fn energy_balance_with_friction_and_damping_within_one_percent() {
         );
     }
 }
+
+/// A free block placed half inside a fixed floor: `fdem check` warns that the two overlap as
+/// placed (with the overlap's area), the run stops within its first steps with exit code 1 and
+/// says when and where (an inverted element of the block), and summary.json keeps both. The
+/// same block resting on the floor along an edge is not warned.
+#[test]
+fn bodies_that_overlap_as_placed_are_warned_and_the_instability_is_located() {
+    let case = |y0: f64| {
+        format!(
+            "[run]\nname = \"overlap\"\noutput = \"out\"\n\
+             [materials.rock]\ndensity = 2500.0\nyoung = 1e9\npoisson = 0.25\n\
+             [[body]]\nname = \"floor\"\nmotion = \"fixed\"\n\
+             polygon = [[-0.1, -0.1], [0.2, -0.1], [0.2, 0.0], [-0.1, 0.0]]\n\
+             [[body]]\nname = \"block\"\n\
+             polygon = [[0.0, {y0}], [0.1, {y0}], [0.1, {y1}], [0.0, {y1}]]\n\
+             [[stage]]\nkind = \"dynamic\"\nduration = 0.001\ngravity = [0.0, -9.81]\n\
+             [output]\nframe_every = 0\n",
+            y1 = y0 + 0.1
+        )
+    };
+    let d = Dir::new();
+    d.write("deep.toml", &case(-0.05));
+    d.write("resting.toml", &case(0.0));
+    let check = d.fdem(&["check", "deep.toml"]);
+    let printed = String::from_utf8_lossy(&check.stdout).to_string();
+    assert_eq!(check.status.code(), Some(0), "{printed}");
+    assert!(
+        printed.contains("bodies 'floor' and 'block' overlap as placed (5.000e-3 m², 50.0 %"),
+        "{printed}"
+    );
+    let resting = d.fdem(&["check", "resting.toml"]);
+    assert!(!String::from_utf8_lossy(&resting.stdout).contains("overlap as placed"));
+    let o = d.fdem(&["run", "deep.toml", "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("step ") && err.contains("inverted element") && err.contains("'block'"),
+        "{err}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&d.read("out", "summary.json")).unwrap();
+    assert!(summary["error"]
+        .as_str()
+        .unwrap()
+        .contains("inverted element"));
+    assert!(summary["warnings"][0]
+        .as_str()
+        .unwrap()
+        .contains("overlap as placed"));
+}

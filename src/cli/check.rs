@@ -86,7 +86,9 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
         );
     }
     let fractions = print_stages(&case, &mut solver, height)?;
-    for w in case::advice::time_step(&case, &fractions) {
+    let mut advice = case::advice::time_step(&case, &fractions);
+    advice.extend(scene.overlapping_bodies());
+    for w in advice {
         println!("warning: {w}");
     }
     println!("checked in {:.2} s", t0.elapsed().as_secs_f64());

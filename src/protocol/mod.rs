@@ -64,7 +64,8 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     let t0 = Instant::now();
     let scene = crate::scene::build(case)?;
     let mut solver = build::for_scene(case, &scene);
-    let advice = time_step_advice(case, &solver)?;
+    let mut advice = time_step_advice(case, &solver)?;
+    advice.extend(scene.overlapping_bodies());
     for w in &advice {
         log::warn!("{w}");
     }
