@@ -180,6 +180,27 @@ fn set_unknown_stage_name() {
     );
 }
 
+/// A stage without a `name` is named after its kind, and `--set` reaches it by that name; a
+/// stage that has a name is reached by its name only.
+#[test]
+fn set_reaches_an_unnamed_stage_by_its_kind() {
+    let d = Dir::new();
+    let text = format!(
+        "{SMALL_SAMPLE}\n[[stage]]\nkind = \"settle\"\n[[stage]]\nkind = \"relax\"\nname = \"rest\"\n"
+    );
+    d.write("case.toml", &text);
+    let o = d.fdem(&["check", "case.toml", "--set", "stage.settle.max_steps=1234"]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        out.contains("stage settle (settle)") && out.contains("at most 1234 steps"),
+        "{out}"
+    );
+    let o = d.fdem(&["check", "case.toml", "--set", "stage.relax.max_steps=1234"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no [[stage]] with name = \"relax\""));
+}
+
 #[test]
 fn missing_file() {
     let d = Dir::new();

@@ -318,9 +318,14 @@ fn apply_set<'a>(
             DeValue::Table(t) => t,
             DeValue::Array(a) => {
                 let name = segs[i + 1];
+                // a stage without a `name` is named after its kind (`docs/case-format.md`)
+                let named = |t: &DeTable, field: &str| {
+                    t.get(field).and_then(|n| n.get_ref().as_str()) == Some(name)
+                };
                 let found = a.iter_mut().find(|item| {
                     matches!(item.get_ref(), DeValue::Table(t)
-                        if t.get("name").and_then(|n| n.get_ref().as_str()) == Some(name))
+                        if named(t, "name")
+                            || seg == "stage" && t.get("name").is_none() && named(t, "kind"))
                 });
                 i += 1;
                 match found.map(|f| f.get_mut()) {
