@@ -175,3 +175,47 @@ fn bodies_that_overlap_as_placed_are_warned_and_the_instability_is_located() {
         .unwrap()
         .contains("overlap as placed"));
 }
+
+/// Two undamped elastic blocks flying into each other (p_n = 100 E, frictionless): at the
+/// automatic step the stage's energy balance closes (no warning); at a fixed step of 0.99 of
+/// the critical estimate the scheme creates energy without diverging, and the stage is warned
+/// about in summary.json (stage `energy_warning` and top-level `warnings`) with its figures.
+#[test]
+fn a_stage_that_creates_energy_is_warned() {
+    let d = Dir::new();
+    d.write(
+        "hit.toml",
+        "[run]\nname = \"hit\"\noutput = \"out\"\n\
+         [materials.rock]\ndensity = 2500.0\nyoung = 1e9\npoisson = 0.25\ndamping = 0.0\n\
+         [contact]\nfriction_angle = 0.0\nnormal_penalty = 1e11\n\
+         [[body]]\nname = \"a\"\npolygon = [[0.0, 0.0], [0.05, 0.0], [0.05, 0.05], [0.0, 0.05]]\n\
+         velocity = [1.0, 0.0]\n\
+         [[body]]\nname = \"b\"\npolygon = [[0.06, 0.0], [0.11, 0.0], [0.11, 0.05], [0.06, 0.05]]\n\
+         [[stage]]\nname = \"fly\"\nkind = \"dynamic\"\nduration = 0.03\n\
+         [output]\nframe_every = 0\nenergy_every = 100\n",
+    );
+    let summary = |out: &str, sets: &[&str]| -> serde_json::Value {
+        let mut args = vec!["run", "hit.toml", "--quiet", "--output", out];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = d.fdem(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        serde_json::from_slice(&d.read(out, "summary.json")).unwrap()
+    };
+    let auto = summary("auto", &[]);
+    assert!(auto["stages"][0].get("energy_warning").is_none(), "{auto}");
+    assert!(auto["warnings"].as_array().unwrap().is_empty(), "{auto}");
+    let critical = auto["stages"][0]["time_step"].as_f64().unwrap() / 0.2;
+    let set = format!("solver.time_step={:e}", 0.99 * critical);
+    let fast = summary("fast", &[&set]);
+    let w = fast["stages"][0]["energy_warning"].as_str().unwrap();
+    assert!(w.starts_with("stage 'fly' created energy"), "{w}");
+    let all: Vec<&str> = fast["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v.as_str())
+        .collect();
+    assert!(all.contains(&w), "{all:?}");
+}

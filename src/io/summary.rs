@@ -163,6 +163,10 @@ pub struct StageSummary {
     /// The servo walls at the stage's end: target and held stress (`docs/theory.md` §9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub servo: Option<Vec<ServoHeld>>,
+    /// Where the stage created more energy than `protocol::balance::CREATED_LIMIT` of its
+    /// budget (`docs/theory.md` §5.7): the warning (also in the top-level `warnings`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_warning: Option<String>,
 }
 
 /// One servo wall at the end of a stage.

@@ -2,6 +2,7 @@
 //! `stage::continue_stage` under its kind's `stage::Protocol` (one file per kind), writing
 //! frames, CSV files, checkpoints and `summary.json` through `crate::io`.
 
+pub(crate) mod balance;
 pub(crate) mod biaxial;
 mod biaxial_summary;
 pub(crate) mod breakage;
@@ -203,6 +204,10 @@ fn run_stages(
 /// The run's results from its last compress stage: modulus and K0 in the summary, and the
 /// stress–strain plot.
 fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
+    let energy = writer.stages_done.iter();
+    summary
+        .warnings
+        .extend(energy.filter_map(|s| s.energy_warning.clone()));
     summary.warnings.extend(
         writer
             .stages_done

@@ -10,7 +10,7 @@
 //! stage kind is a new file and one arm in [`KindState::begin`].
 
 use super::checks::{self, Domain};
-use super::{biaxial, compress, dynamic, relax, servo, settle, shear};
+use super::{balance, biaxial, compress, dynamic, relax, servo, settle, shear};
 use crate::case::{Case, Motion, Stage, StageKind, TimeStep, SHEAR_BOX};
 use crate::error::Failure;
 use crate::io::record::Records;
@@ -105,6 +105,10 @@ pub struct Common {
     /// Total energy at the start (the energy check's reference) and the work done before it.
     pub e_ref: f64,
     pub work0: f64,
+    /// The ledger's dissipation when `e_ref` was measured (for the stage's energy balance,
+    /// `super::balance`; absent in checkpoints written before it was kept).
+    #[serde(default)]
+    pub dissipated0: Option<f64>,
     pub steps: u64,
     /// Wall seconds spent on this stage before a resume.
     pub wall_before: f64,
@@ -298,6 +302,7 @@ pub fn begin_stage(
         start_time: s.state.time,
         e_ref: 0.0,
         work0: s.state.ledger.work,
+        dissipated0: None,
         steps: 0,
         wall_before: 0.0,
         selective,
@@ -311,6 +316,7 @@ pub fn begin_stage(
     let kind = KindState::begin(s, stage, ctx, &mut common);
     // measured before the stage's modes are handed to a step: in the default ones
     common.e_ref = checks::total_energy(s, Modes::DEFAULT);
+    common.dissipated0 = Some(s.state.ledger.dissipated);
     Ok(StageState { common, kind })
 }
 
@@ -336,10 +342,26 @@ pub fn continue_stage(
         st.kind.protocol().end(s, &mut cx);
     }
     ctx.progress.finish();
+    // measured before the inertia is restored: the stage's kinetic energy is in its masses
+    let balance = outcome
+        .is_ok()
+        .then(|| balance::of_stage(s, ctx.case, stage, &st.common))
+        .flatten();
     s.set_inertia(1.0, 0.0);
     let (ended_by, set) = outcome?;
     let wall = st.common.wall_before + wall0.elapsed().as_secs_f64();
     let mut out = base_summary(s, stage, &st.common, &set, ended_by, wall, timers0);
+    if let Some(b) = &balance {
+        ctx.progress.line(&format!(
+            "stage {}: energy created {:.2} % of start plus work (docs/theory.md §5.7)",
+            stage.name,
+            100.0 * b.created_fraction()
+        ));
+        out.energy_warning = balance::warning(&stage.name, b);
+        if let Some(w) = &out.energy_warning {
+            log::warn!("{w}");
+        }
+    }
     out.servo = servo::held(s, &st.common.servo);
     let mut cx = StepCx {
         stage,
@@ -555,5 +577,6 @@ fn base_summary(
         biaxial: None,
         shear: None,
         servo: None,
+        energy_warning: None,
     }
 }
