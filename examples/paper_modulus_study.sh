@@ -25,6 +25,8 @@ small="$here/configs/held_out_148.toml"
 wf0="contact.wall_friction_angle=0"
 # the Fuller curve (percent passing (d/20.5 mm)^0.5, re-based to 0 % at 6.8 mm) in three classes
 fuller="[{d=[0.0135,0.0205],fraction=0.444},{d=[0.010,0.0135],fraction=0.267},{d=[0.0068,0.010],fraction=0.289}]"
+# Fuller's curve P = ((d/60)^0.5 - (5/60)^0.5) / (1 - (5/60)^0.5) between the paper's 5 and 60 mm
+fuller60="{d=[0.005,0.0075,0.010,0.015,0.020,0.030,0.040,0.050,0.060],passing=[0,9.1,16.8,29.7,40.6,58.8,74.2,87.8,100]}"
 # the paper config's load stage (mass scaling 4, selective mass scaling 0.1, 0.2 m/s, safety 0.6)
 paperload="stage.load.mass_scaling=4;stage.load.selective_mass_scaling=0.1;stage.load.platen_velocity=0.2;stage.load.safety=0.6"
 # the load to 2.5 % (the paper's strain)
@@ -46,6 +48,13 @@ rows=(
   "paper_eta0s|$paper|0.01,0.025|paper|materials.rock.damping=0;solver.safety=0.366"
   # factor g on the paper sample: element size 0.2 of the diameter (about 3 x the cost)
   "paper_es02|$paper|0.01,0.025|paper|mesh.element_size=0.2"
+  # factor h again, at the default safety 0.2 (paper_eta0s created energy, docs/stability.md)
+  "paper_eta0_02|$paper|0.01,0.025|paper|materials.rock.damping=0;solver.safety=0.2"
+  # factor f on the paper sample: Fuller's curve (n = 0.5) between the config's 5 and 60 mm
+  # (more fines: 1,551 particles with seed 2015, about 1.7 x the cost)
+  "paper_fuller|$paper|0.01,0.025|paper|sample.grading_curve=$fuller60"
+  # factor e on the paper sample: a box twice as wide at the same height (about 2 x the cost)
+  "paper_box60|$paper|0.01,0.025|paper|sample.box=[0.60,0.60]"
   "small|$small|0.005,0.01|small|"
   "small_wf0|$small|0.005,0.01|small|contact.wall_friction_angle=0"
   "small_pstress|$small|0.005,0.01|small|materials.rock.plane=stress"
