@@ -67,9 +67,11 @@ pub fn warning(stage: &str, b: &Balance) -> Option<String> {
         format!(
             "stage '{stage}' created energy: {:.1} % of its start energy plus the work done on \
              it (end {:.4e} + dissipated {:.4e} - start {:.4e} - work {:.4e} = {:.4e} J/m; \
-             bound {:.0} %): the scheme ran near its stability limit, and the stage's results \
-             are not to be trusted; lower the time step (solver.safety, or a fixed \
-             solver.time_step) or add damping (docs/stability.md)",
+             bound {:.0} %), so its results are not to be trusted. Known causes: a step near \
+             the stability limit (lower solver.safety or a fixed solver.time_step, or add \
+             damping) and a soft tangential spring, whose stiffness changes at fixed slip \
+             (contact.tangential_penalty far below normal_penalty); see docs/stability.md, \
+             \"Energy balance\"",
             100.0 * f,
             b.end,
             b.dissipated,
