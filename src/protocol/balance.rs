@@ -10,7 +10,7 @@ use crate::case::{Case, Stage, StageKind};
 use crate::solver::{Modes, Solver};
 
 /// The created fraction above which a stage is warned about. Damped runs of the shipped
-/// configurations create 0.5–5 % (`docs/stability.md` § "Energy balance"); undamped paper
+/// configurations create at most 4.4 % (`docs/stability.md` § "Energy balance"); undamped paper
 /// samples at safety 0.366 created 54–83 %.
 pub const CREATED_LIMIT: f64 = 0.2;
 
