@@ -580,3 +580,60 @@ fn resume_of_a_finished_run_does_nothing() {
         stderr(&other)
     );
 }
+
+/// The tiny case with its energy tracked (every 1,000 steps): the ledger of a damped,
+/// frictional granular run closes. Over relax and over load, end energy + dissipation − start
+/// energy − work stays within 6 % of start energy plus work (measured: −3.1 % and +4.4 %,
+/// `docs/stability.md` § "Energy balance"), read from energy.csv; and no stage is warned about
+/// created energy. A dissipation booked twice or a work term dropped breaks it by far more.
+#[test]
+fn a_damped_granular_run_closes_its_energy_balance() {
+    let d = Dir::new();
+    tiny_case(&d);
+    let o = d.fdem(&[
+        "run",
+        "tiny.toml",
+        "--quiet",
+        "--set",
+        "output.energy_every=1000",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = summary(&d, "out");
+    let csv = String::from_utf8(d.read("out", "energy.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let stages = s["stages"].as_array().unwrap();
+    let mut start = 0.0;
+    for st in stages {
+        let end = start + st["steps"].as_f64().unwrap();
+        let kind = st["kind"].as_str().unwrap();
+        assert!(st.get("energy_warning").is_none(), "{st}");
+        let within: Vec<&Vec<f64>> = rows
+            .iter()
+            .filter(|r| r[0] >= start && r[0] <= end)
+            .collect();
+        start = end;
+        if kind == "settle" {
+            continue; // growth feeds energy in
+        }
+        let (a, b) = (within[0], within[within.len() - 1]);
+        let e = |r: &Vec<f64>| r[2] + r[3] + r[4];
+        let work = b[5] - a[5];
+        let created = e(b) + (b[6] - a[6]) - e(a) - work;
+        let budget = e(a) + work.max(0.0);
+        assert!(
+            (created / budget).abs() < 0.06,
+            "stage {kind}: created {created:e} of {budget:e} J/m"
+        );
+    }
+    let warnings = s["warnings"].as_array().unwrap();
+    assert!(
+        !warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("created energy")),
+        "{warnings:?}"
+    );
+}
