@@ -145,12 +145,18 @@ pub(crate) fn self_intersection(p: &[Vec2]) -> Option<(usize, usize)> {
     None
 }
 
-/// Whether the bounding boxes of two triangles overlap (touching counts).
-pub(crate) fn boxes_overlap(a: &[Vec2; 3], b: &[Vec2; 3]) -> bool {
+/// Whether the bounding boxes of two point sets (two triangles, two bodies' nodes) overlap;
+/// touching counts.
+pub(crate) fn bounds_overlap(a: &[Vec2], b: &[Vec2]) -> bool {
+    let bounds = |p: &[Vec2], k: usize| {
+        p.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x[k]), hi.max(x[k]))
+            })
+    };
     (0..2).all(|k| {
-        let lo = |t: &[Vec2; 3]| t[0][k].min(t[1][k]).min(t[2][k]);
-        let hi = |t: &[Vec2; 3]| t[0][k].max(t[1][k]).max(t[2][k]);
-        lo(a) <= hi(b) && lo(b) <= hi(a)
+        let ((alo, ahi), (blo, bhi)) = (bounds(a, k), bounds(b, k));
+        alo <= bhi && blo <= ahi
     })
 }
 

@@ -109,7 +109,7 @@ impl Scene {
             for b in self.bodies[i + 1..].iter().filter(|b| outline(b)) {
                 let walls = matches!(a.kind, BodyKind::Wall) && matches!(b.kind, BodyKind::Wall);
                 let held = a.motion != Motion::Free && b.motion != Motion::Free;
-                if walls || held || !bounds_overlap(&a.mesh.nodes, &b.mesh.nodes) {
+                if walls || held || !geom::bounds_overlap(&a.mesh.nodes, &b.mesh.nodes) {
                     continue;
                 }
                 let (ta, tb) = (tris(a), tris(b));
@@ -120,7 +120,7 @@ impl Scene {
                 };
                 let mut shared = 0.0;
                 for x in &ta {
-                    for y in tb.iter().filter(|y| geom::boxes_overlap(x, y)) {
+                    for y in tb.iter().filter(|y| geom::bounds_overlap(x, *y)) {
                         shared += geom::triangle_overlap_area(x, y);
                     }
                 }
@@ -141,21 +141,6 @@ impl Scene {
         }
         out
     }
-}
-
-/// Whether the bounding boxes of two node sets overlap (touching counts): the cheap test that
-/// keeps [`Scene::overlapping_bodies`] from comparing the triangles of distant bodies.
-fn bounds_overlap(a: &[Vec2], b: &[Vec2]) -> bool {
-    let bounds = |p: &[Vec2], k: usize| {
-        p.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x[k]), hi.max(x[k]))
-            })
-    };
-    (0..2).all(|k| {
-        let ((alo, ahi), (blo, bhi)) = (bounds(a, k), bounds(b, k));
-        alo <= bhi && blo <= ahi
-    })
 }
 
 /// Largest distance between two vertices: the body's "diameter".

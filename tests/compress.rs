@@ -590,15 +590,7 @@ fn resume_of_a_finished_run_does_nothing() {
 fn a_damped_granular_run_closes_its_energy_balance() {
     let d = Dir::new();
     tiny_case(&d);
-    let o = d.fdem(&[
-        "run",
-        "tiny.toml",
-        "--quiet",
-        "--set",
-        "output.energy_every=1000",
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let s = summary(&d, "out");
+    let s = d.run_summary("tiny.toml", "out", &["output.energy_every=1000"]);
     let csv = String::from_utf8(d.read("out", "energy.csv")).unwrap();
     let rows: Vec<Vec<f64>> = csv
         .lines()

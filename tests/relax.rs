@@ -1,6 +1,6 @@
 //! The relax stage's kinetic damping (dynamic relaxation, docs/theory.md §5.4) against statics.
 
-use crate::util::{stderr, Dir};
+use crate::util::Dir;
 
 /// An elastic block dropped onto a fixed floor under gravity (100 m/s², no material damping), as
 /// it rests at the start: undamped, it oscillates about the position where the floor carries its
@@ -43,21 +43,9 @@ energy_every = 0
 body_history = ["bottom"]
 "#;
 
-/// `fdem run FILE` into `out` with `sets`, expected to succeed; its summary.json.
-fn run(d: &Dir, file: &str, out: &str, sets: &[&str]) -> serde_json::Value {
-    let mut args = vec!["run", file, "--quiet", "--output", out];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let o = d.fdem(&args);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    serde_json::from_str(&std::fs::read_to_string(d.path().join(out).join("summary.json")).unwrap())
-        .unwrap()
-}
-
 /// The floor's vertical force in the last row of bodies.csv, and the stage's summary.
 fn relax(d: &Dir, out: &str, sets: &[&str]) -> (f64, serde_json::Value) {
-    let summary = run(d, "block.toml", out, sets);
+    let summary = d.run_summary("block.toml", out, sets);
     let csv = std::fs::read_to_string(d.path().join(out).join("bodies.csv")).unwrap();
     let last = csv.lines().last().unwrap();
     let fy: f64 = last.split(',').nth(9).unwrap().parse().unwrap();
@@ -106,7 +94,7 @@ fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {
     d.write("tiny.toml", &case);
     let mut all = vec!["stage.relax.until_force_ratio=0.01"];
     all.extend_from_slice(sets);
-    run(d, "tiny.toml", out, &all)["stages"][1].clone()
+    d.run_summary("tiny.toml", out, &all)["stages"][1].clone()
 }
 
 /// `seating_stress` (docs/validation/equilibrium.md): the relax stage seats the top platen and
@@ -150,7 +138,7 @@ fn undamped_contact_above_the_measured_limit_is_warned_in_the_summary() {
     let d = Dir::new();
     d.write("block.toml", BLOCK_ON_FLOOR);
     let warnings = |out: &str, sets: &[&str]| {
-        run(&d, "block.toml", out, sets)["warnings"]
+        d.run_summary("block.toml", out, sets)["warnings"]
             .as_array()
             .unwrap()
             .clone()
@@ -172,11 +160,11 @@ fn undamped_contact_above_the_measured_limit_is_warned_in_the_summary() {
 fn a_fixed_step_above_the_measured_limit_is_warned_in_the_summary() {
     let d = Dir::new();
     d.write("block.toml", BLOCK_ON_FLOOR);
-    let auto = run(&d, "block.toml", "auto", &["stage.relax.max_steps=10"]);
+    let auto = d.run_summary("block.toml", "auto", &["stage.relax.max_steps=10"]);
     let critical = auto["stages"][0]["time_step"].as_f64().unwrap() / 0.2;
     let warnings = |out: &str, fraction: f64| {
         let set = format!("solver.time_step={:e}", fraction * critical);
-        run(&d, "block.toml", out, &["stage.relax.max_steps=10", &set])["warnings"]
+        d.run_summary("block.toml", out, &["stage.relax.max_steps=10", &set])["warnings"]
             .as_array()
             .unwrap()
             .clone()

@@ -194,21 +194,12 @@ fn a_stage_that_creates_energy_is_warned() {
          [[stage]]\nname = \"fly\"\nkind = \"dynamic\"\nduration = 0.03\n\
          [output]\nframe_every = 0\nenergy_every = 100\n",
     );
-    let summary = |out: &str, sets: &[&str]| -> serde_json::Value {
-        let mut args = vec!["run", "hit.toml", "--quiet", "--output", out];
-        for s in sets {
-            args.extend(["--set", s]);
-        }
-        let o = d.fdem(&args);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        serde_json::from_slice(&d.read(out, "summary.json")).unwrap()
-    };
-    let auto = summary("auto", &[]);
+    let auto = d.run_summary("hit.toml", "auto", &[]);
     assert!(auto["stages"][0].get("energy_warning").is_none(), "{auto}");
     assert!(auto["warnings"].as_array().unwrap().is_empty(), "{auto}");
     let critical = auto["stages"][0]["time_step"].as_f64().unwrap() / 0.2;
     let set = format!("solver.time_step={:e}", 0.99 * critical);
-    let fast = summary("fast", &[&set]);
+    let fast = d.run_summary("hit.toml", "fast", &[&set]);
     let w = fast["stages"][0]["energy_warning"].as_str().unwrap();
     assert!(w.starts_with("stage 'fly' created energy"), "{w}");
     let all: Vec<&str> = fast["warnings"]

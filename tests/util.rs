@@ -52,6 +52,17 @@ impl Dir {
             .install(|| fdem::protocol::run_case(&case, &opts));
         matches!(r, Err(fdem::error::Failure::Interrupted))
     }
+    /// `fdem run CASE --quiet --output OUTPUT` with `--set` for each of `sets`, which must
+    /// succeed; its summary.json.
+    pub fn run_summary(&self, case: &str, output: &str, sets: &[&str]) -> serde_json::Value {
+        let mut args = vec!["run", case, "--quiet", "--output", output];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let o = self.fdem(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        serde_json::from_slice(&self.read(output, "summary.json")).unwrap()
+    }
     /// The bytes of `output/file` in this folder.
     pub fn read(&self, output: &str, file: &str) -> Vec<u8> {
         std::fs::read(self.path().join(output).join(file))

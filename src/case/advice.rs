@@ -17,7 +17,7 @@ pub const CONTACT_LIMIT_UNDAMPED: f64 = 0.42;
 
 /// The case's time-step warning (none or one): the stages whose step exceeds the measured limit
 /// as a fraction of their critical step, the undamped limit where any material has
-/// `damping = 0`. `fractions` holds each stage's fraction (`protocol::stage::step_fraction`:
+/// `damping = 0`. `fractions` holds each stage's fraction (`protocol::stage::step_and_fraction`:
 /// its safety factor for the automatic step, Δt / Δt_crit for a fixed one). No warning where
 /// nothing can come into contact (one body without `[fracture]`).
 pub fn time_step(case: &Case, fractions: &[f64]) -> Vec<String> {

@@ -97,7 +97,7 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
 
 /// One line per stage: its time step, mass scaling, step count (bounded or estimated), the
 /// simulated time and the run time at [`ASSUMED_TRIANGLE_STEPS_PER_SECOND`]. Returns each
-/// stage's step as a fraction of its critical step (`stage::step_fraction`).
+/// stage's step as a fraction of its critical step (`stage::step_and_fraction`).
 fn print_stages(
     case: &case::Case,
     solver: &mut crate::solver::Solver,
@@ -107,8 +107,8 @@ fn print_stages(
     for st in &case.stages {
         solver.set_motion(stage::stage_motion(solver, st));
         let selective = solver.set_inertia(st.mass_scaling, st.selective_mass_scaling);
-        let dt = stage::time_step(case, solver, st)?;
-        fractions.push(stage::step_fraction(case, solver, st)?);
+        let (dt, fraction) = stage::step_and_fraction(case, solver, st)?;
+        fractions.push(fraction);
         let tris = solver.derived.active_tris.len();
         let steps = match st.kind {
             // a biaxial stage's loading phase (consolidation comes on top)

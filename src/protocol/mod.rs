@@ -130,7 +130,7 @@ fn time_step_advice(case: &Case, solver: &Solver) -> Result<Vec<String>, Failure
         let mut probe = Solver::new(solver.model.clone(), solver.config.law);
         probe.set_motion(stage::stage_motion(&probe, st));
         probe.set_inertia(st.mass_scaling, st.selective_mass_scaling);
-        fractions.push(stage::step_fraction(case, &probe, st)?);
+        fractions.push(stage::step_and_fraction(case, &probe, st)?.1);
     }
     Ok(crate::case::advice::time_step(case, &fractions))
 }
@@ -204,17 +204,13 @@ fn run_stages(
 /// The run's results from its last compress stage: modulus and K0 in the summary, and the
 /// stress–strain plot.
 fn results(case: &Case, writer: &checkpoint::Writer, summary: &mut Summary) -> Result<(), Failure> {
-    let energy = writer.stages_done.iter();
+    let stages = &writer.stages_done;
+    let energy = stages.iter().filter_map(|s| s.energy_warning.clone());
+    summary.warnings.extend(energy);
+    let compress = stages.iter().filter_map(|s| s.compress.as_ref());
     summary
         .warnings
-        .extend(energy.filter_map(|s| s.energy_warning.clone()));
-    summary.warnings.extend(
-        writer
-            .stages_done
-            .iter()
-            .filter_map(|s| s.compress.as_ref())
-            .flat_map(|c| c.warnings.iter().cloned()),
-    );
+        .extend(compress.flat_map(|c| c.warnings.iter().cloned()));
     let Some(last) = writer
         .stages_done
         .iter()

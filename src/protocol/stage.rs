@@ -232,30 +232,28 @@ pub fn stage_motion(s: &Solver, stage: &Stage) -> Vec<Motion> {
 
 /// The stage's time step: `safety` × the critical step, or the fixed one (refused above the critical).
 pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
+    step_and_fraction(case, s, stage).map(|(dt, _)| dt)
+}
+
+/// The stage's time step ([`time_step`]) and that step as a fraction of the critical step on
+/// the solver's state, from one evaluation of the critical step: the safety factor for the
+/// automatic step, Δt / Δt_crit for a fixed one, 0 where nothing is deformable. The fraction
+/// is what `case::advice` compares with the measured limits.
+pub fn step_and_fraction(case: &Case, s: &Solver, stage: &Stage) -> Result<(f64, f64), Failure> {
     let crit = timestep::critical(s).min();
     match case.solver.time_step {
-        TimeStep::Auto if crit.is_finite() => Ok(safety(case, stage) * crit),
-        TimeStep::Auto => Ok(1e-4), // nothing deformable: any step is stable
+        TimeStep::Auto if crit.is_finite() => {
+            let g = safety(case, stage);
+            Ok((g * crit, g))
+        }
+        TimeStep::Auto => Ok((1e-4, 0.0)), // nothing deformable: any step is stable
         TimeStep::Fixed(dt) if dt > crit => Err(case
             .source
             .error("solver.time_step", format!("{dt:e} s is above the critical time step estimate {crit:.3e} s of stage '{}'; use at most that, or \"auto\"", stage.name))
             .into()),
-        TimeStep::Fixed(dt) => Ok(dt),
+        TimeStep::Fixed(dt) if crit.is_finite() => Ok((dt, dt / crit)),
+        TimeStep::Fixed(dt) => Ok((dt, 0.0)),
     }
-}
-
-/// The stage's time step as a fraction of its critical step on the solver's state: its safety
-/// factor for the automatic step, Δt / Δt_crit for a fixed one (refused above 1, as in
-/// [`time_step`]), 0 where nothing is deformable. What `case::advice` compares with the
-/// measured limits.
-pub fn step_fraction(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure> {
-    let dt = time_step(case, s, stage)?;
-    let crit = timestep::critical(s).min();
-    Ok(match case.solver.time_step {
-        _ if !crit.is_finite() => 0.0,
-        TimeStep::Auto => safety(case, stage),
-        TimeStep::Fixed(_) => dt / crit,
-    })
 }
 
 /// Writes checkpoints (the run driver implements it; `()` writes none).
