@@ -144,6 +144,69 @@ fn missing_files_and_changed_headers_fail_and_are_named() {
 }
 
 #[test]
+fn allow_new_passes_what_a_newer_version_adds_and_nothing_else() {
+    let d = Dir::new();
+    folder(&d, "ref", &table(|i| i as f64), SUMMARY);
+    // a newer fdem: a further column, a stage key and a top-level key, the numbers unchanged
+    let csv: String = table(|i| i as f64)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                format!("{l},wall_force\n")
+            } else {
+                format!("{l},0\n")
+            }
+        })
+        .collect();
+    let newer = SUMMARY
+        .replace(
+            "\"steps\": 1000,",
+            "\"steps\": 1000, \"energy_created\": 0.01,",
+        )
+        .replace(
+            "\"k0\": 0.41,",
+            "\"k0\": 0.41, \"protocol\": {\"walls\": \"top\"},",
+        );
+    folder(&d, "res", &csv, &newer);
+    let out = expect(&d.fdem(&["compare", "ref", "res"]), 1);
+    assert!(out.contains("3 structural differences"), "{out}");
+    let out = expect(&d.fdem(&["compare", "ref", "res", "--allow-new"]), 0);
+    for item in [
+        "stress_strain.csv: extra column wall_force",
+        "summary.json: extra field stages[0].energy_created",
+        "summary.json: extra field protocol.walls",
+    ] {
+        assert!(
+            out.contains(&format!(
+                "{item} (in the result, not in the reference): allowed"
+            )),
+            "{item}: {out}"
+        );
+    }
+    assert!(out.contains("(3 new in the result, allowed)"), "{out}");
+    // a changed number, a further stage and a missing field still fail
+    let more = newer.replace(
+        "\"ended_by\": \"until_strain\"}]",
+        "\"ended_by\": \"until_strain\"}, {\"name\": \"unload\"}]",
+    );
+    d.write("res/summary.json", &more);
+    let out = expect(&d.fdem(&["compare", "ref", "res", "--allow-new"]), 1);
+    assert!(
+        out.contains(
+            "summary.json: extra field stages[1].name (in the result, not in the reference)\n"
+        ),
+        "{out}"
+    );
+    d.write("res/summary.json", &newer.replace("0.41", "0.42"));
+    let out = expect(&d.fdem(&["compare", "ref", "res", "--allow-new"]), 1);
+    assert!(line(&out, "summary.json", "k0").ends_with("FAIL"), "{out}");
+    d.write("res/summary.json", &newer.replace("\"k0\": 0.41,", ""));
+    let out = expect(&d.fdem(&["compare", "ref", "res", "--allow-new"]), 1);
+    assert!(out.contains("summary.json: missing field k0"), "{out}");
+}
+
+#[test]
 fn compare_toml_overrides_apply_per_file_and_column() {
     let d = Dir::new();
     folder(&d, "ref", &table(|i| 1e5 * i as f64), SUMMARY);

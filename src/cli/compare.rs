@@ -25,6 +25,10 @@ pub struct CompareArgs {
     /// Which VTU frames to compare
     #[arg(long, value_enum, default_value_t = Frames::Last)]
     pub frames: Frames,
+    /// Do not fail on columns, summary fields and VTU arrays that only the result has (a newer
+    /// fdem writes more); they are listed. A further stage, warning or row still fails
+    #[arg(long)]
+    pub allow_new: bool,
     /// After the table, copy the result over the reference (keeping its compare.toml)
     #[arg(long)]
     pub update: bool,
@@ -37,6 +41,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         atol: args.atol,
         only: args.only.clone(),
         frames: args.frames,
+        allow_new: args.allow_new,
     };
     // a missing reference is minted by --update: nothing to compare with first
     let minting = args.update && !args.reference.exists();

@@ -57,10 +57,7 @@ pub fn compare(
         });
     }
     for c in b.header.iter().filter(|c| pos(&a.header, c).is_none()) {
-        report.problems.push(Problem::Extra {
-            file: name.to_string(),
-            item: format!("column {c}"),
-        });
+        report.extra(name, format!("column {c}"), true);
     }
     let common: Vec<(usize, usize, &String)> = a
         .header

@@ -51,6 +51,44 @@ pub(crate) fn leaves<'a>(path: String, v: &'a Value, out: &mut Vec<(String, &'a 
     }
 }
 
+/// The paths of the objects and arrays in `v` (the root is `""`).
+fn containers(path: String, v: &Value, out: &mut std::collections::BTreeSet<String>) {
+    let sep = if path.is_empty() { "" } else { "." };
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                containers(format!("{path}{sep}{k}"), x, out);
+            }
+        }
+        Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                containers(format!("{path}[{i}]"), x, out);
+            }
+        }
+        _ => return,
+    }
+    out.insert(path);
+}
+
+/// Whether the field `path`, absent from the reference whose containers are `have`, is a key
+/// added to an object the reference has (`stages[1].energy_warning`, or a new object such as
+/// `stages[1].balance.created`), not an entry added to an array (`stages[3].k0`, `warnings[2]`).
+fn new_key(path: &str, have: &std::collections::BTreeSet<String>) -> bool {
+    // the deepest container of the reference that `path` lies in; what follows it decides
+    let mut cut = path.len();
+    loop {
+        let head = &path[..cut];
+        if have.contains(head) {
+            return path[cut..].starts_with('.') || (cut == 0 && !path.starts_with('['));
+        }
+        match head.rfind(['.', '[']) {
+            Some(i) => cut = i,
+            None if cut > 0 => cut = 0,
+            None => return false,
+        }
+    }
+}
+
 fn parse(path: &str, text: &str) -> Result<Value, CaseError> {
     serde_json::from_str(text).map_err(|e| CaseError::new(format!("{path}: not valid JSON: {e}")))
 }
@@ -98,11 +136,10 @@ pub fn compare(
             }),
         }
     }
+    let mut have = std::collections::BTreeSet::new();
+    containers(String::new(), &a, &mut have);
     for p in lb.keys().filter(|p| !la.contains_key(*p)) {
-        report.problems.push(Problem::Extra {
-            file: name.to_string(),
-            item: format!("field {p}"),
-        });
+        report.extra(name, format!("field {p}"), new_key(p, &have));
     }
     Ok(())
 }
@@ -153,5 +190,31 @@ mod tests {
         assert!(items[0].contains("stages[0].ended_by"), "{items:?}");
         assert!(items[1].contains("missing field x") && items[2].contains("extra field y"));
         assert!(compare("s", ("a", "{"), ("b", "{}"), &t, &mut r).is_err());
+    }
+
+    #[test]
+    fn keys_a_newer_version_adds_are_allowed_only_when_asked_and_never_array_entries() {
+        let a = r#"{"k0": 0.4, "stages": [{"steps": 10}], "warnings": []}"#;
+        let b = r#"{"k0": 0.4, "stages": [{"steps": 10, "balance": {"created": 0.01}, "note": "x"}, {"steps": 3}], "warnings": ["w"], "version_note": 1}"#;
+        let t = Tolerances::uniform(Tolerance::default());
+        let mut strict = Report::default();
+        compare("summary.json", ("a", a), ("b", b), &t, &mut strict).unwrap();
+        assert_eq!(strict.problems.len(), 5, "{:?}", strict.problems);
+        let mut r = Report::allowing_new(true);
+        compare("summary.json", ("a", a), ("b", b), &t, &mut r).unwrap();
+        let items = |v: &[Problem]| -> Vec<String> { v.iter().map(|p| p.to_string()).collect() };
+        let (fail, added) = (items(&r.problems), items(&r.added));
+        assert_eq!(fail.len(), 2, "{fail:?}");
+        assert!(fail[0].contains("field stages[1].steps"), "{fail:?}");
+        assert!(fail[1].contains("field warnings[0]"), "{fail:?}");
+        assert_eq!(added.len(), 3, "{added:?}");
+        for k in [
+            "stages[0].balance.created",
+            "stages[0].note",
+            "version_note",
+        ] {
+            assert!(added.iter().any(|p| p.contains(k)), "{k}: {added:?}");
+        }
+        assert!(!r.passed() && r.verdict().contains("3 new in the result, allowed"));
     }
 }

@@ -44,6 +44,9 @@ pub struct Options {
     /// Only these files (paths relative to the folders); empty: every file compare reads.
     pub only: Vec<String>,
     pub frames: Frames,
+    /// Columns, fields and arrays that only the result has (a key added to an object of
+    /// summary.json, not a further array entry) are listed but do not fail.
+    pub allow_new: bool,
 }
 
 /// Every file under `dir` (relative paths with `/`, sorted), hidden names skipped.
@@ -163,7 +166,7 @@ pub fn compare(reference: &Path, result: &Path, opts: &Options) -> Result<Report
     }
     let tol = Tolerances::load(&reference.join(CONFIG_FILE), opts.rtol, opts.atol)?;
     let (a, b) = (selected(&ref_files, opts), selected(&res_files, opts));
-    let mut report = Report::default();
+    let mut report = Report::allowing_new(opts.allow_new);
     for f in &a {
         if !b.contains(f) {
             report.problems.push(Problem::MissingFile(f.clone()));

@@ -124,9 +124,36 @@ pub struct Report {
     /// The largest difference of every column or field, keyed by (file, item).
     pub worst: BTreeMap<(String, String), Worst>,
     pub problems: Vec<Problem>,
+    /// With `--allow-new`: the columns, fields and arrays the result adds (a newer fdem writes
+    /// more), listed but not failing; without it they are [`Problem::Extra`].
+    pub allow_new: bool,
+    pub added: Vec<Problem>,
 }
 
 impl Report {
+    /// A report that lists new columns, fields and arrays instead of failing on them.
+    pub fn allowing_new(allow_new: bool) -> Report {
+        Report {
+            allow_new,
+            ..Report::default()
+        }
+    }
+
+    /// Records `item` of `file`, in the result and not in the reference. `new_key`: a column, an
+    /// array, or a key of an object the reference has (not an array entry the reference lacks,
+    /// such as a further stage or warning, which always fails).
+    pub fn extra(&mut self, file: &str, item: String, new_key: bool) {
+        let p = Problem::Extra {
+            file: file.to_string(),
+            item,
+        };
+        if self.allow_new && new_key {
+            self.added.push(p);
+        } else {
+            self.problems.push(p);
+        }
+    }
+
     /// Records one numeric pair of `item` of `file` at `row`.
     pub fn value(
         &mut self,
@@ -186,8 +213,12 @@ impl Report {
 
     /// One line for the end of the table.
     pub fn verdict(&self) -> String {
+        let added = match self.added.len() {
+            0 => String::new(),
+            n => format!(" ({n} new in the result, allowed)"),
+        };
         format!(
-            "{} files, {} values compared: {} outside the tolerance, {} structural differences",
+            "{} files, {} values compared: {} outside the tolerance, {} structural differences{added}",
             self.files.len(),
             self.values(),
             self.outside(),
@@ -203,6 +234,9 @@ impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for p in &self.problems {
             writeln!(f, "{p}")?;
+        }
+        for p in &self.added {
+            writeln!(f, "{p}: allowed (--allow-new)")?;
         }
         let rows = self.largest();
         if rows.is_empty() {

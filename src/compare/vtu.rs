@@ -93,10 +93,7 @@ pub fn compare(
     }
     let find = |g: &Grid, n: &str| g.arrays.iter().position(|(m, _, _)| m == n);
     for (n, _, _) in b.arrays.iter().filter(|(n, _, _)| find(&a, n).is_none()) {
-        report.problems.push(Problem::Extra {
-            file: name.to_string(),
-            item: format!("array {n}"),
-        });
+        report.extra(name, format!("array {n}"), true);
     }
     for (n, comps, va) in &a.arrays {
         let Some(j) = find(&b, n) else {
