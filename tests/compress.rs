@@ -101,10 +101,13 @@ fn solid_block_in_a_box_gives_the_constrained_modulus_and_k0() {
     assert!((k0 - nu / (1.0 - nu)).abs() < 0.02, "K0 {k0}");
     assert_eq!(s["stages"][0]["ended_by"], "until_strain");
     let csv = std::fs::read_to_string(d.path().join("out/stress_strain.csv")).unwrap();
-    // the contract's five columns come first, then fdem's wall columns
+    // the contract's five columns come first, then fdem's wall and contact columns
     assert!(csv.starts_with(
-        "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance\n"
+        "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance,contacts,wall_contacts,coordination\n"
     ));
+    // one block pressed by four walls: no contact between particles, four with walls
+    let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[10..], ["0", "4", "0e0"], "{last:?}");
 }
 
 /// Regression: the block's stress–strain curve against the committed golden file. Tolerance

@@ -36,7 +36,7 @@ fn biaxial_consolidates_then_shears_at_the_confining_stress() {
     assert_eq!(
         lines.next(),
         Some(
-            "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error"
+            "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error,contacts,wall_contacts,coordination"
         )
     );
     let rows: Vec<Vec<f64>> = lines

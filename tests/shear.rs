@@ -47,7 +47,7 @@ fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
     let csv = String::from_utf8(d.read("a", "shear.csv")).unwrap();
     assert_eq!(
         csv.lines().next(),
-        Some("step,time,shear_displacement,shear_stress,normal_stress,normal_displacement")
+        Some("step,time,shear_displacement,shear_stress,normal_stress,normal_displacement,contacts,wall_contacts,coordination")
     );
     let rows = rows(&csv);
     assert!(rows.len() > 10, "{} rows", rows.len());
@@ -67,6 +67,9 @@ fn sliding_blocks_give_tan_phi_under_the_held_normal_stress() {
     let last = rows.last().unwrap();
     assert!(last[2] >= 5e-5, "{last:?}");
     assert!((last[3] / last[4] / mu() - 1.0).abs() < 0.01, "{last:?}");
+    // the two blocks touch each other (Z = 2 · 1 / 2) and the box: each its half, the upper
+    // one the platen
+    assert_eq!(last[6..], [1.0, 3.0, 1.0], "{last:?}");
     let s: serde_json::Value = serde_json::from_slice(&d.read("a", "summary.json")).unwrap();
     let st = &s["stages"][0];
     assert_eq!(st["kind"], "shear");

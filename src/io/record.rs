@@ -15,14 +15,22 @@ pub fn num(x: f64) -> String {
     format!("{x:e}")
 }
 
+/// The last three columns of every stage's table (`stress_strain.csv`, `biaxial.csv`,
+/// `shear.csv`), `contacts,wall_contacts,coordination`, at the last step, each with its leading
+/// comma: the bodies in contact ([`crate::solver::Solver::body_contacts`], docs/theory.md §8.1).
+pub fn contact_columns(s: &Solver) -> String {
+    let c = s.body_contacts();
+    format!(",{},{},{}", c.free, c.walls, num(c.coordination()))
+}
+
 /// The header of `biaxial.csv`: the stage's rows go to that file instead of
 /// `stress_strain.csv` when they start with it.
 pub const BIAXIAL_HEADER: &str =
-    "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error\n";
+    "step,time,axial_strain,volumetric_strain,sigma1,sigma3,q,p,left_x,right_x,servo_error,contacts,wall_contacts,coordination\n";
 
 /// The header of `shear.csv` (the shear stage's rows, `docs/theory.md` §10).
 pub const SHEAR_HEADER: &str =
-    "step,time,shear_displacement,shear_stress,normal_stress,normal_displacement\n";
+    "step,time,shear_displacement,shear_stress,normal_stress,normal_displacement,contacts,wall_contacts,coordination\n";
 
 pub struct Records {
     pub dir: PathBuf,

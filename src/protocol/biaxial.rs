@@ -207,7 +207,7 @@ impl Biaxial {
         };
         let _ = writeln!(
             cx.ctx.records.stress,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}{}",
             cx.ctx.global_step,
             num(s.state.time),
             num(row.axial),
@@ -218,7 +218,8 @@ impl Biaxial {
             num(row.p()),
             num(extent(s, b.left, 0).1),
             num(extent(s, b.right, 0).0),
-            num(row.servo_error)
+            num(row.servo_error),
+            crate::io::record::contact_columns(s)
         );
         self.rows.push(row);
     }

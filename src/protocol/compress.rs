@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
 /// The header of `stress_strain.csv` (the contract's five columns, then fdem's).
-pub const HEADER: &str = "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance\n";
+pub const HEADER: &str = "step,time,strain,stress,lateral_stress,bottom_stress,left_stress,right_stress,wall_shear,imbalance,contacts,wall_contacts,coordination\n";
 /// The seating strain is the first strain at which the platen stress reaches this share of
 /// its peak.
 pub const SEATING_FRACTION: f64 = 0.01;
@@ -180,7 +180,7 @@ impl Compress {
         };
         let _ = writeln!(
             records.stress,
-            "{step},{},{},{},{},{},{},{},{},{}",
+            "{step},{},{},{},{},{},{},{},{},{}{}",
             num(s.state.time),
             num(row.strain),
             num(row.stress),
@@ -189,7 +189,8 @@ impl Compress {
             num(row.left),
             num(row.right),
             num(row.shear),
-            num(row.imbalance)
+            num(row.imbalance),
+            crate::io::record::contact_columns(s)
         );
         self.rows.push(row);
     }

@@ -165,13 +165,14 @@ impl Shear {
         };
         let _ = writeln!(
             cx.ctx.records.stress,
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{}{}",
             cx.ctx.global_step,
             num(s.state.time),
             num(row.displacement),
             num(row.tau),
             num(row.sigma),
-            num(row.dilation)
+            num(row.dilation),
+            crate::io::record::contact_columns(s)
         );
         self.rows.push(row);
     }

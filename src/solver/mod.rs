@@ -117,6 +117,29 @@ pub struct Solver {
     pub(crate) scratch: state::Scratch,
 }
 
+/// Contacts between bodies at one step ([`Solver::body_contacts`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct BodyContacts {
+    /// Pairs of free bodies in contact.
+    pub free: usize,
+    /// Pairs of a free body and a wall in contact.
+    pub walls: usize,
+    /// The free bodies (the particles of a sample).
+    pub free_bodies: usize,
+}
+
+impl BodyContacts {
+    /// The mean coordination number of the free bodies, $Z = 2 N_c / N_p$ (docs/theory.md
+    /// eq. 8.4): contacts between free bodies only; 0 without free bodies.
+    pub fn coordination(&self) -> f64 {
+        if self.free_bodies == 0 {
+            0.0
+        } else {
+            2.0 * self.free as f64 / self.free_bodies as f64
+        }
+    }
+}
+
 impl Solver {
     /// A solver for `model` at rest: the bodies' own motions, no pairs yet (the first step
     /// detects), detection buffer 0.2 × the smallest altitude of a surface triangle.
@@ -392,6 +415,37 @@ impl Solver {
         self.state.ledger.dissipated += ke;
         for &n in &self.derived.free_nodes {
             self.model.v[n as usize] = [0.0, 0.0];
+        }
+    }
+
+    /// The bodies in contact at the last step (docs/theory.md §8.1): distinct pairs of bodies
+    /// with at least one touching pair of triangles, between two free bodies and between a
+    /// free body and a wall (a fixed or moved body), and the number of free bodies. Triangle
+    /// pairs inside one body (the fragments of a broken particle) are not counted.
+    pub fn body_contacts(&self) -> BodyContacts {
+        let (m, kin) = (&self.model, &self.derived.kinematic);
+        let mut pairs: Vec<(u32, u32)> = self
+            .state
+            .pairs
+            .iter()
+            .zip(&self.pair_out)
+            .filter(|(_, o)| o.touching)
+            .map(|(p, _)| {
+                let (a, b) = (m.tri_body[p.a as usize], m.tri_body[p.b as usize]);
+                (a.min(b), a.max(b))
+            })
+            .filter(|(a, b)| a != b && !(kin[*a as usize] && kin[*b as usize]))
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let walls = pairs
+            .iter()
+            .filter(|(a, b)| kin[*a as usize] || kin[*b as usize])
+            .count();
+        BodyContacts {
+            free: pairs.len() - walls,
+            walls,
+            free_bodies: kin.iter().filter(|k| !**k).count(),
         }
     }
 

@@ -104,3 +104,54 @@ fn state_bits(s: &Solver) -> Vec<u64> {
         .chain(s.state.pairs.iter().flat_map(|p| p.slip.map(f64::to_bits)))
         .collect()
 }
+
+/// Blocks that overlap by 10 µm as placed: a on the floor, b on a, d beside a and on the floor,
+/// c alone in the air. [`Solver::body_contacts`] counts bodies, not triangle pairs.
+#[test]
+fn body_contacts_count_pairs_of_bodies_in_contact() {
+    let o = 1e-5;
+    let rect = |name: &str, x0: f64, y0: f64, x1: f64, y1: f64, motion: &str| {
+        format!(
+            "[[body]]\nname = \"{name}\"\npolygon = [[{x0}, {y0}], [{x1}, {y0}], [{x1}, {y1}], [{x0}, {y1}]]\n\
+             element_size = 0.01\nmotion = \"{motion}\"\n"
+        )
+    };
+    let text = format!(
+        "[materials.rock]\ndensity = 2180.0\nyoung = 20e9\npoisson = 0.2\n{}{}{}{}{}",
+        rect("floor", -0.1, -0.02, 0.2, 0.0, "fixed"),
+        rect("a", 0.0, -o, 0.05, 0.05, "free"),
+        rect("b", 0.0, 0.05 - o, 0.05, 0.1, "free"),
+        rect("c", 0.1, 0.2, 0.15, 0.25, "free"),
+        rect("d", 0.05 - o, -o, 0.09, 0.04, "free"),
+    );
+    let case = case::from_text("t.toml", &text).unwrap();
+    let scene = crate::scene::build(&case).unwrap();
+    let mut s = Solver::new(
+        Model::from_scene(&case, &scene),
+        crate::solver::build::contact_law(&case),
+    );
+    assert_eq!(s.body_contacts().free_bodies, 4);
+    assert_eq!(
+        s.body_contacts().free + s.body_contacts().walls,
+        0,
+        "no step yet"
+    );
+    let set = StepSettings {
+        dt: 0.2 * timestep::critical(&s).min(),
+        gravity: [0.0, 0.0],
+        track_energy: false,
+        measure: false,
+        local_damping: 0.0,
+        modes: crate::solver::Modes::DEFAULT,
+    };
+    s.step(&set);
+    let touching = s.pair_out.iter().filter(|r| r.touching).count();
+    let c = s.body_contacts();
+    assert!(touching > 4, "{touching} touching triangle pairs");
+    assert_eq!(
+        (c.free, c.walls, c.free_bodies),
+        (2, 2, 4),
+        "a–b, a–d; a–floor, d–floor"
+    );
+    assert_eq!(c.coordination(), 1.0);
+}
