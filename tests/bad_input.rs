@@ -201,6 +201,36 @@ fn set_reaches_an_unnamed_stage_by_its_kind() {
     assert!(stderr(&o).contains("no [[stage]] with name = \"relax\""));
 }
 
+/// An error inside a `--set` value (an array element, a field of an inline table) and one about
+/// a stage addressed by its kind name the argument, not a place in the file (the parser's
+/// spans of the value are offsets into the argument).
+#[test]
+fn errors_inside_a_set_value_name_the_argument() {
+    let d = Dir::new();
+    let text = format!("{SMALL_SAMPLE}\n[[stage]]\nkind = \"settle\"\n[[stage]]\nkind = \"dynamic\"\nmax_steps = 10\n");
+    d.write("case.toml", &text);
+    for (set, says) in [
+        ("sample.sides=[5.5,6]", "expected an integer"),
+        ("sample.box=[0.05,\"x\"]", "expected a number"),
+        (
+            "sample.grading=[{d=[0.006,0.012],fraction=1.1}]",
+            "fraction must be in (0, 1]",
+        ),
+        ("stage.dynamic.duration=0", "must be > 0"),
+        ("stage.dynamic.mass_scaling=2", "mass scaling"),
+    ] {
+        let o = d.fdem(&["check", "case.toml", "--set", set]);
+        assert_eq!(o.status.code(), Some(2), "{set}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.starts_with(&format!("error: --set {set}: ")) && e.contains(says),
+            "{set}: {e}"
+        );
+        assert!(!e.contains("case.toml:"), "{set}: {e}");
+    }
+    assert!(d.files() == ["case.toml"], "{:?}", d.files());
+}
+
 #[test]
 fn missing_file() {
     let d = Dir::new();

@@ -197,6 +197,22 @@ fn interrupt_and_resume_give_identical_outputs() {
     d.write("block.toml", &text);
     let full = d.fdem(&["run", "block.toml", "--quiet", "--output", "full"]);
     assert_eq!(full.status.code(), Some(0), "{}", stderr(&full));
+    // frames at t = 0, then at the first step at or past each multiple of frame_every (there
+    // used to be an extra one at step 1), and at the end
+    let pvd = std::fs::read_to_string(d.path().join("full/block-confined.pvd")).unwrap();
+    let times: Vec<f64> = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|t| t.split('"').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(times.len() > 4 && times[0] == 0.0, "{times:?}");
+    for (k, t) in times.iter().enumerate().take(times.len() - 1).skip(1) {
+        let due = k as f64 * 0.0005;
+        assert!(
+            *t >= due && *t < due + 1e-6,
+            "frame {k} at {t} s: {times:?}"
+        );
+    }
     assert!(
         d.run_interrupted("block.toml", "cut", 30000),
         "ends interrupted"

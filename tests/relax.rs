@@ -83,6 +83,27 @@ fn kinetic_damping_brings_a_block_to_static_equilibrium() {
     );
 }
 
+/// Any fixed body supports the block, not only one named like a container wall: on a floor
+/// named "floor" the stage ends by its criterion with the floor's force balancing the weight
+/// (the walls' balance used to count container walls only, so it stayed 1 and the stage ran
+/// to max_steps).
+#[test]
+fn a_floor_with_any_name_is_a_support_for_the_relax_criterion() {
+    let d = Dir::new();
+    d.write(
+        "block.toml",
+        &BLOCK_ON_FLOOR.replace("\"bottom\"", "\"floor\""),
+    );
+    let (fy, st) = relax(&d, "floor", &[]);
+    let weight = 2180.0 * 0.1 * 0.1 * 100.0;
+    assert_eq!(st["ended_by"], "criterion", "{st}");
+    assert!(st["wall_imbalance"].as_f64().unwrap() < 0.02, "{st}");
+    assert!(
+        (fy + weight).abs() < 1e-3 * weight,
+        "floor {fy} N/m, weight {weight} N/m"
+    );
+}
+
 /// The tiny granular case without its load stage, relaxed to the force criterion 0.01 with the
 /// extra settings `sets`; its relax stage's summary entry.
 fn tiny_relax(d: &Dir, out: &str, sets: &[&str]) -> serde_json::Value {

@@ -70,10 +70,11 @@ impl Source {
     ) -> CaseError {
         let file = Some(self.file.clone());
         for (path, arg) in self.overrides.iter().rev() {
-            if key == path
-                || key.starts_with(&format!("{path}."))
-                || path.starts_with(&format!("{key}."))
-            {
+            let within = |a: &str, b: &str| {
+                a.strip_prefix(b)
+                    .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+            };
+            if key == path || within(key, path) || within(path, key) {
                 return CaseError {
                     file,
                     origin: Origin::Set(arg.clone()),
@@ -152,8 +153,9 @@ pub fn parse_raw(path: &Path, text: &str, sets: &[String]) -> Result<(Source, Ra
         pairs.push((arg, k, v.trim()));
     }
     for (arg, key, value) in &pairs {
-        let path = apply_set(root.get_mut(), text, arg, key, value)?;
-        src.overrides.push((path, arg.to_string()));
+        for path in apply_set(root.get_mut(), text, arg, key, value)? {
+            src.overrides.push((path, arg.to_string()));
+        }
     }
     record_spans(&mut src.spans, "", root.get_ref(), text.len());
     let de = toml::de::Deserializer::from(root);
@@ -280,16 +282,41 @@ fn record_value(
     }
 }
 
-/// Applies one `--set key=value` to the table; returns the key path it set.
+/// `v` with every nested key and value marked as set on the command line ([`mark`]): the
+/// parser's spans of a `--set` value are offsets into the argument, not into the file.
+fn remark<'a>(v: DeValue<'a>, m: &Range<usize>) -> DeValue<'a> {
+    match v {
+        DeValue::Array(a) => DeValue::Array(
+            a.into_iter()
+                .map(|x| Spanned::new(m.clone(), remark(x.into_inner(), m)))
+                .collect(),
+        ),
+        DeValue::Table(t) => {
+            let mut out = DeTable::new();
+            for (k, x) in t {
+                out.insert(
+                    Spanned::new(m.clone(), k.into_inner()),
+                    Spanned::new(m.clone(), remark(x.into_inner(), m)),
+                );
+            }
+            DeValue::Table(out)
+        }
+        other => other,
+    }
+}
+
+/// Applies one `--set key=value` to the table; returns the key paths it set: as written, and
+/// for an element of an array of tables also by index (`stage[0].duration`, the form errors
+/// about an unnamed stage use).
 fn apply_set<'a>(
     root: &mut DeTable<'a>,
     text: &str,
     arg: &'a str,
     key: &'a str,
     value: &'a str,
-) -> Result<String, CaseError> {
+) -> Result<Vec<String>, CaseError> {
     let parsed = match DeValue::parse(value) {
-        Ok(v) => v.into_inner(),
+        Ok(v) => remark(v.into_inner(), &mark(text)),
         // A bare word (`--set run.name=trial3`) is taken as a string.
         Err(_)
             if !value.is_empty()
@@ -307,6 +334,7 @@ fn apply_set<'a>(
         }
     };
     let segs: Vec<&'a str> = key.split('.').collect();
+    let mut indexed: Vec<String> = Vec::new();
     let mut table = root;
     let mut i = 0;
     while i + 1 < segs.len() {
@@ -322,10 +350,15 @@ fn apply_set<'a>(
                 let named = |t: &DeTable, field: &str| {
                     t.get(field).and_then(|n| n.get_ref().as_str()) == Some(name)
                 };
-                let found = a.iter_mut().find(|item| {
+                let found = a.iter_mut().enumerate().find(|(_, item)| {
                     matches!(item.get_ref(), DeValue::Table(t)
                         if named(t, "name")
                             || seg == "stage" && t.get("name").is_none() && named(t, "kind"))
+                });
+                let found = found.map(|(at, f)| {
+                    indexed.push(format!("{}[{at}]", segs[..=i].join(".")));
+                    indexed.extend(segs[i + 2..].iter().map(|s| s.to_string()));
+                    f
                 });
                 i += 1;
                 match found.map(|f| f.get_mut()) {
@@ -355,5 +388,9 @@ fn apply_set<'a>(
         Spanned::new(mark(text), parsed),
     );
     // The normalised path: array-of-tables elements by name, as users address them.
-    Ok(segs.join("."))
+    let mut paths = vec![segs.join(".")];
+    if !indexed.is_empty() {
+        paths.push(indexed.join("."));
+    }
+    Ok(paths)
 }

@@ -85,7 +85,8 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
         history,
         interrupted: &INTERRUPTED,
         domain: checks::Domain::of(&solver),
-        next_frame: (case.output.frame_every > 0.0).then_some(0.0),
+        // the first frame is taken at t = 0 below (a fresh run), the next one frame_every later
+        next_frame: (case.output.frame_every > 0.0).then_some(case.output.frame_every),
         global_step: 0,
         progress: progress::Progress::new(opts.quiet),
         interrupt_at: opts.interrupt_at,

@@ -168,7 +168,8 @@ pub fn equilibrium(s: &Solver, stage: &Stage) -> RelaxSummary {
     let (mut net, mut scale) = (weight, weight[0].hypot(weight[1]));
     let mut walls = 0.0;
     for (i, b) in s.model.bodies.iter().enumerate() {
-        if matches!(b.kind, BodyKind::Wall) {
+        // the supports: the container walls, and any body the stage fixes or moves (a floor)
+        if matches!(b.kind, BodyKind::Wall) || s.derived.kinematic[i] {
             net[0] -= f[i][0];
             net[1] -= f[i][1];
             walls += f[i][0].hypot(f[i][1]);
