@@ -231,6 +231,121 @@ fn errors_inside_a_set_value_name_the_argument() {
     assert!(d.files() == ["case.toml"], "{:?}", d.files());
 }
 
+/// Runs `fdem ARGS…` on `text` and checks the contract for bad input (exit 2, the message,
+/// nothing written).
+fn run_rejects(text: &str, args: &[&str], expect: &[&str]) {
+    let d = Dir::new();
+    d.write("case.toml", text);
+    let o = d.fdem(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "exit code for {expect:?}: {err}");
+    for e in expect {
+        assert!(err.contains(e), "message {err:?} lacks {e:?}");
+    }
+    assert!(
+        !err.contains("panicked") && !err.contains("stack backtrace"),
+        "{err}"
+    );
+    assert_eq!(
+        d.files(),
+        vec!["case.toml".to_string()],
+        "written for {expect:?}"
+    );
+}
+
+/// A block on a fixed floor, one short dynamic stage.
+const BLOCK: &str = "[materials.rock]\n[[body]]\nname = \"block\"\npolygon = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]\nelement_size = 0.05\n\
+    [[body]]\nname = \"floor\"\npolygon = [[-0.1, -0.05], [0.2, -0.05], [0.2, -0.01], [-0.1, -0.01]]\nmotion = \"fixed\"\nelement_size = 0.1\n\
+    [[stage]]\nkind = \"dynamic\"\nduration = 1e-4\n";
+
+/// Settings a contract-conforming case can hold that cannot run or would be silently
+/// misused (found by testing against the contract, session 19).
+#[test]
+fn settings_that_cannot_run_or_would_be_ignored_are_refused() {
+    let run = ["run", "case.toml", "--quiet"];
+    let with_args = |extra: &[&'static str]| [&run[..], extra].concat();
+    run_rejects(
+        BLOCK,
+        &with_args(&["--threads", "5000"]),
+        &["--threads", "0..=1024"],
+    );
+    run_rejects(
+        BLOCK,
+        &with_args(&["--set", "run.threads=5000"]),
+        &["run.threads", "at most 1024"],
+    );
+    run_rejects(
+        BLOCK,
+        &with_args(&["--replicas", "100000000"]),
+        &["--replicas", "at most 10000"],
+    );
+    let long = format!("run.name={}", "x".repeat(300));
+    let long: &'static str = Box::leak(long.into_boxed_str());
+    run_rejects(
+        BLOCK,
+        &with_args(&["--set", long]),
+        &["run.name", "at most 200 bytes"],
+    );
+    run_rejects(
+        BLOCK,
+        &with_args(&["--set", "run.name=.hidden"]),
+        &["run.name", "dot"],
+    );
+    // a time step of 0 (a massless material) or 1e-26 s (a sliver) never advances
+    run_rejects(
+        BLOCK,
+        &with_args(&["--set", "materials.rock.density=1e-150"]),
+        &["cannot advance"],
+    );
+    let sliver = BLOCK.replace(
+        "[[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]",
+        "[[0.0, 0.0], [0.1, 0.0], [0.1, 1e-12]]",
+    );
+    run_rejects(&sliver, &run, &["critical time step", "sliver"]);
+    // a prescribed body's initial velocity, and a stage without a name
+    run_rejects(
+        BLOCK,
+        &with_args(&["--set", "body.floor.velocity=[1.0, 0.0]"]),
+        &["body.floor.velocity", "prescribed"],
+    );
+    run_rejects(
+        &BLOCK.replace("kind = \"dynamic\"", "kind = \"dynamic\"\nname = \"\""),
+        &run,
+        &["name", "must not be empty"],
+    );
+    // the platen of a compress stage held fixed: the strain would be the platen's schedule
+    let block = format!("{}/configs/block_confined.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(block).unwrap();
+    run_rejects(
+        &text,
+        &with_args(&["--set", "stage.load.motion={top=\"fixed\"}"]),
+        &["stage.load.motion", "no motion override"],
+    );
+    // a body named like a particle of the sample
+    let named_p0 = format!(
+        "{SMALL_SAMPLE}\n[[body]]\nname = \"p0\"\npolygon = [[1.0, 1.0], [1.1, 1.0], [1.1, 1.1]]\n"
+    );
+    run_rejects(&named_p0, &run, &["body.p0.name", "particle"]);
+}
+
+/// A material no body uses is warned about (its settings would change nothing).
+#[test]
+fn an_unused_material_is_warned_about() {
+    let d = Dir::new();
+    d.write("case.toml", BLOCK);
+    let o = d.fdem(&["check", "case.toml", "--set", "materials.rok.young=1e9"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(
+        all.contains("material 'rok' is used by no [sample] and no [[body]]"),
+        "{all}"
+    );
+    let s = d.run_summary("case.toml", "out", &["materials.rok.young=1e9"]);
+    assert!(s["warnings"].to_string().contains("material 'rok'"), "{s}");
+    let s = d.run_summary("case.toml", "plain", &[]);
+    assert!(!s["warnings"].to_string().contains("material"), "{s}");
+}
+
 #[test]
 fn missing_file() {
     let d = Dir::new();

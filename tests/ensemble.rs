@@ -382,7 +382,11 @@ fn bad_replica_arguments_exit_2() {
         ),
         (&["--replicas", "x"][..], "expected a whole number"),
         (&["--jobs", "2"][..], "--replicas"),
-        (&["--replicas", "18446744073709551615"][..], "run.seed"),
+        (&["--replicas", "100000000"][..], "must be at most 10000"),
+        (
+            &["--replicas", "2", "--set", "run.seed=18446744073709551615"][..],
+            "run.seed",
+        ),
     ] {
         let o = run(&d, "out", args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));

@@ -81,6 +81,27 @@ fn round3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
 
+/// A warning for each material that neither `[sample]` nor any `[[body]]` uses: a misspelt
+/// name in `--set materials.NAME.…` or a material meant for a body that names another one
+/// would otherwise change nothing without a word.
+pub fn unused_materials(case: &Case) -> Vec<String> {
+    let used = |i: usize| {
+        case.sample.as_ref().is_some_and(|s| s.material == i)
+            || case.bodies.iter().any(|b| b.material == i)
+    };
+    case.materials
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !used(*i))
+        .map(|(_, m)| {
+            format!(
+                "material '{}' is used by no [sample] and no [[body]]: its settings change nothing",
+                m.name
+            )
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

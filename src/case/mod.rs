@@ -409,6 +409,9 @@ pub struct OutputSpec {
     pub checkpoint_every: u64,
 }
 
+/// The most worker threads a run takes (`run.threads`, `--threads`).
+pub const MAX_THREADS: usize = 1024;
+
 /// The output fields a user may ask for.
 pub const FIELDS: [&str; 6] = [
     "stress",

@@ -88,6 +88,7 @@ pub fn check(path: &Path, set: &[String]) -> Result<(), Failure> {
     let fractions = print_stages(&case, &mut solver, height)?;
     let mut advice = case::advice::time_step(&case, &fractions);
     advice.extend(scene.overlapping_bodies());
+    advice.extend(case::advice::unused_materials(&case));
     for w in advice {
         println!("warning: {w}");
     }

@@ -37,9 +37,10 @@ pub struct CaseArgs {
     /// Output folder (overrides run.output)
     #[arg(long, value_name = "DIR")]
     pub output: Option<PathBuf>,
-    /// Worker threads; 0 = all cores (overrides run.threads). Results do not depend on it.
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
+    /// Worker threads, at most 1024; 0 = all cores (overrides run.threads). Results do not
+    /// depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(0..=crate::case::MAX_THREADS as i64))]
+    pub threads: Option<u16>,
     /// Print nothing but errors
     #[arg(long)]
     pub quiet: bool,
@@ -101,7 +102,7 @@ pub fn load_case(args: &CaseArgs) -> Result<Case, CaseError> {
         case.run.output = o.clone();
     }
     if let Some(t) = args.threads {
-        case.run.threads = t;
+        case.run.threads = t.into();
     }
     Ok(case)
 }

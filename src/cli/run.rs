@@ -19,11 +19,23 @@ pub struct RunArgs {
     pub case: CaseArgs,
     /// Run N replicas: seeds run.seed … run.seed+N-1, each into OUTPUT/seed_NNNN/, then collect
     /// them into OUTPUT/ensemble.json and ensemble.csv (with --resume: keep the finished ones)
-    #[arg(long, value_name = "N", value_parser = at_least_one)]
+    #[arg(long, value_name = "N", value_parser = replica_count)]
     pub replicas: Option<u64>,
     /// With --replicas: run J replicas at once, the threads split between them (default 1)
     #[arg(long, value_name = "J", value_parser = at_least_one, requires = "replicas")]
     pub jobs: Option<u64>,
+}
+
+/// The most replicas one `--replicas` runs (each is a folder and a run; a larger study is a
+/// script of several ensembles).
+const MAX_REPLICAS: u64 = 10_000;
+
+/// A replica count: at least one, at most [`MAX_REPLICAS`].
+fn replica_count(s: &str) -> Result<u64, String> {
+    match at_least_one(s)? {
+        n if n > MAX_REPLICAS => Err(format!("must be at most {MAX_REPLICAS}")),
+        n => Ok(n),
+    }
 }
 
 /// A count of at least one.

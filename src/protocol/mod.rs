@@ -67,6 +67,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<(), Failure> {
     let mut solver = build::for_scene(case, &scene);
     let mut advice = time_step_advice(case, &solver)?;
     advice.extend(scene.overlapping_bodies());
+    advice.extend(crate::case::advice::unused_materials(case));
     for w in &advice {
         log::warn!("{w}");
     }

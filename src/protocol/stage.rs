@@ -241,6 +241,39 @@ pub fn time_step(case: &Case, s: &Solver, stage: &Stage) -> Result<f64, Failure>
 /// is what `case::advice` compares with the measured limits.
 pub fn step_and_fraction(case: &Case, s: &Solver, stage: &Stage) -> Result<(f64, f64), Failure> {
     let crit = timestep::critical(s).min();
+    if (crit.is_nan() || crit < MIN_TIME_STEP) && matches!(case.solver.time_step, TimeStep::Auto) {
+        return Err(case
+            .source
+            .error(
+                "solver.time_step",
+                format!(
+                    "the critical time step of stage '{}' is {crit:.3e} s, below {MIN_TIME_STEP:e} s: \
+                     such a run cannot advance. Look for a material with a density near 0 or a \
+                     stiffness far above the others, or a body with a sliver of an element (an \
+                     almost degenerate polygon, or an element_size far below the body's size)",
+                    stage.name
+                ),
+            )
+            .into());
+    }
+    if let (StageKind::Dynamic { duration: Some(d) }, TimeStep::Fixed(dt)) =
+        (&stage.kind, case.solver.time_step)
+    {
+        if d / dt > MAX_STAGE_STEPS && stage.max_steps as f64 > MAX_STAGE_STEPS {
+            return Err(case
+                .source
+                .error(
+                    "solver.time_step",
+                    format!(
+                        "{dt:e} s would take {:.1e} steps for the {d:e} s of stage '{}' (at most \
+                         {MAX_STAGE_STEPS:e}): use a longer step, a shorter duration, or max_steps",
+                        d / dt,
+                        stage.name
+                    ),
+                )
+                .into());
+        }
+    }
     match case.solver.time_step {
         TimeStep::Auto if crit.is_finite() => {
             let g = safety(case, stage);
@@ -255,6 +288,13 @@ pub fn step_and_fraction(case: &Case, s: &Solver, stage: &Stage) -> Result<(f64,
         TimeStep::Fixed(dt) => Ok((dt, 0.0)),
     }
 }
+
+/// The smallest critical time step a run accepts (s): below it the elements are slivers or a
+/// material is nearly massless, and a stage would need more steps than any machine can run.
+pub const MIN_TIME_STEP: f64 = 1e-15;
+
+/// The most steps a dynamic stage's `duration` may need at a fixed time step.
+pub const MAX_STAGE_STEPS: f64 = 1e12;
 
 /// Writes checkpoints (the run driver implements it; `()` writes none).
 pub trait Saver {

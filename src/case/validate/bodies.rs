@@ -48,6 +48,13 @@ fn validate_body(
         if s.wall_names().contains(&name.as_str()) {
             return Err(c.err(&k("name"), format!("\"{name}\" is a container wall of [sample]; set sample.walls = false to give your own walls")));
         }
+        // the sample's particles are p0, p1, … (bodies.csv, body_history, the frames' body ids)
+        if name
+            .strip_prefix('p')
+            .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        {
+            return Err(c.err(&k("name"), format!("\"{name}\" is the name of a particle of [sample] (p0, p1, …): give the body another name")));
+        }
     }
     let mat_name = b.material.clone().unwrap_or_else(|| D::MATERIAL.into());
     let material = material_index(c, &k("material"), &mat_name, materials)?;
@@ -63,6 +70,13 @@ fn validate_body(
         Some(v) => motion(c, &k("motion"), v)?,
         None => Motion::Free,
     };
+    if motion != Motion::Free && velocity != [0.0, 0.0] {
+        return Err(c.err(
+            &k("velocity"),
+            "is the initial velocity of a free body; this body's motion is prescribed (give the \
+             velocity in its motion, motion = { velocity = [vx, vy] }, or make it free)",
+        ));
+    }
     let element_size = match b.element_size {
         Some(e) => Some(c.positive(&k("element_size"), e, "element size (m)")?),
         None => None,

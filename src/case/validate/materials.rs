@@ -16,6 +16,9 @@ pub(super) fn validate_materials(
     let mut materials = Vec::new();
     for (mname, m) in raw {
         let k = |f: &str| format!("materials.{mname}.{f}");
+        if mname.is_empty() {
+            return Err(c.err("materials", "a material's name must not be empty"));
+        }
         materials.push(Material {
             density: c.positive(&k("density"), m.density.unwrap_or(D::DENSITY), "density")?,
             young: c.positive(&k("young"), m.young.unwrap_or(D::YOUNG), "Young's modulus")?,

@@ -12,10 +12,19 @@ pub(super) fn validate_run(c: &Check, rr: RawRun) -> R<RunSpec> {
     let case_dir = src.file.parent().map(Path::to_path_buf).unwrap_or_default();
     let name = match rr.name {
         Some(n) => {
-            if n.is_empty() || n.contains(['/', '\\']) || n.chars().any(char::is_control) {
+            if n.is_empty()
+                || n.contains(['/', '\\'])
+                || n.chars().any(char::is_control)
+                || n.starts_with('.')
+                || n.len() > MAX_NAME_BYTES
+            {
                 return Err(c.err(
                     "run.name",
-                    "must be a non-empty name without slashes (it is used in file names)",
+                    format!(
+                        "must be a non-empty name of at most {MAX_NAME_BYTES} bytes, without \
+                         slashes or control characters and not starting with a dot (it is used \
+                         in file names, such as frames/NAME_joints_000000.vtu)"
+                    ),
                 ));
             }
             n
@@ -31,6 +40,20 @@ pub(super) fn validate_run(c: &Check, rr: RawRun) -> R<RunSpec> {
         name,
         seed: rr.seed.unwrap_or(D::SEED),
         output,
-        threads: rr.threads.unwrap_or(D::THREADS) as usize,
+        threads: match rr.threads.unwrap_or(D::THREADS) {
+            t if t as usize > crate::case::MAX_THREADS => {
+                return Err(c.err(
+                    "run.threads",
+                    format!(
+                        "must be at most {} (0 = all cores)",
+                        crate::case::MAX_THREADS
+                    ),
+                ))
+            }
+            t => t as usize,
+        },
     })
 }
+
+/// The longest `run.name`: file names (at most 255 bytes) add up to 18 bytes to it.
+const MAX_NAME_BYTES: usize = 200;

@@ -42,6 +42,12 @@ pub(super) fn validate_stage(
         )
     })?;
     let name = s.name.clone().unwrap_or_else(|| kind_word.clone());
+    if name.is_empty() {
+        return Err(c.err(
+            &k("name"),
+            "must not be empty (leave it out to name the stage after its kind)",
+        ));
+    }
     if prev.iter().any(|p| p.name == name) {
         return Err(c.err(
             &k("name"),
@@ -55,6 +61,22 @@ pub(super) fn validate_stage(
     };
     let default_max = D::MAX_STEPS.of(&kind).unwrap_or(u64::MAX);
     let motion = motion_overrides(c, &keys, s.motion.clone().unwrap_or_default(), bodies)?;
+    // the walls a test stage drives: an override would measure a strain that never happened
+    let driven: &[&str] = match kind {
+        StageKind::Compress { .. } | StageKind::Biaxial { .. } => &crate::case::WALLS,
+        StageKind::Shear { .. } => &crate::case::SHEAR_BOX,
+        _ => &[],
+    };
+    if let Some((b, _)) = motion.iter().find(|(b, _)| driven.contains(&b.as_str())) {
+        return Err(c.err(
+            &keys.k(&format!("motion.{b}")),
+            format!(
+                "a {kind_word} stage moves and holds its walls ({}) itself: \
+                 it takes no motion override for them",
+                driven.join(", ")
+            ),
+        ));
+    }
     let kinetic_damping = {
         let on = s.kinetic_damping.unwrap_or(D::KINETIC_DAMPING.of(&kind));
         if on && !matches!(kind, StageKind::Settle { .. } | StageKind::Relax { .. }) {
