@@ -28,8 +28,9 @@ pub fn time_step(case: &Case, fractions: &[f64]) -> Vec<String> {
     let undamped: Vec<&str> = case
         .materials
         .iter()
-        .filter(|m| m.damping == 0.0)
-        .map(|m| m.name.as_str())
+        .enumerate()
+        .filter(|(i, m)| m.damping == 0.0 && used(case, *i))
+        .map(|(_, m)| m.name.as_str())
         .collect();
     let (limit, what) = if undamped.is_empty() {
         (CONTACT_LIMIT_DAMPED, "with the paper's damping".to_string())
@@ -81,18 +82,20 @@ fn round3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
 
+/// Whether material `i` is the sample's or some `[[body]]`'s.
+fn used(case: &Case, i: usize) -> bool {
+    case.sample.as_ref().is_some_and(|s| s.material == i)
+        || case.bodies.iter().any(|b| b.material == i)
+}
+
 /// A warning for each material that neither `[sample]` nor any `[[body]]` uses: a misspelt
 /// name in `--set materials.NAME.…` or a material meant for a body that names another one
 /// would otherwise change nothing without a word.
 pub fn unused_materials(case: &Case) -> Vec<String> {
-    let used = |i: usize| {
-        case.sample.as_ref().is_some_and(|s| s.material == i)
-            || case.bodies.iter().any(|b| b.material == i)
-    };
     case.materials
         .iter()
         .enumerate()
-        .filter(|(i, _)| !used(*i))
+        .filter(|(i, _)| !used(case, *i))
         .map(|(_, m)| {
             format!(
                 "material '{}' is used by no [sample] and no [[body]]: its settings change nothing",
@@ -166,6 +169,15 @@ mod tests {
             "[[body]]\nname = \"b\"\npolygon = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]\n",
         );
         assert!(auto(&one).is_empty());
+        // an undamped material that no body uses sets no limit, and is warned about itself
+        let spare = case_with(
+            "[materials.spare]\ndamping = 0.0\n[solver]\nsafety = 0.6",
+            "",
+        );
+        assert!(auto(&spare).is_empty(), "{:?}", auto(&spare));
+        let w = unused_materials(&spare);
+        assert!(w.len() == 1 && w[0].contains("material 'spare'"), "{w:?}");
+        assert!(unused_materials(&case("")).is_empty());
     }
 
     #[test]
