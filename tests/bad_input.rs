@@ -6,11 +6,19 @@ use std::process::Stdio;
 
 /// Runs `fdem generate` on `text` with extra arguments and checks the contract for bad input.
 fn rejects(text: &str, extra: &[&str], expect: &[&str]) {
+    run_rejects(
+        text,
+        &[&["generate", "case.toml"][..], extra].concat(),
+        expect,
+    );
+}
+
+/// Runs `fdem ARGS…` on `text` and checks the contract for bad input (exit 2, the message,
+/// nothing written, no panic, no backtrace).
+fn run_rejects(text: &str, args: &[&str], expect: &[&str]) {
     let d = Dir::new();
     d.write("case.toml", text);
-    let mut args = vec!["generate", "case.toml"];
-    args.extend_from_slice(extra);
-    let o = d.fdem(&args);
+    let o = d.fdem(args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "exit code for {expect:?}: {err}");
     for e in expect {
@@ -229,28 +237,6 @@ fn errors_inside_a_set_value_name_the_argument() {
         assert!(!e.contains("case.toml:"), "{set}: {e}");
     }
     assert!(d.files() == ["case.toml"], "{:?}", d.files());
-}
-
-/// Runs `fdem ARGS…` on `text` and checks the contract for bad input (exit 2, the message,
-/// nothing written).
-fn run_rejects(text: &str, args: &[&str], expect: &[&str]) {
-    let d = Dir::new();
-    d.write("case.toml", text);
-    let o = d.fdem(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "exit code for {expect:?}: {err}");
-    for e in expect {
-        assert!(err.contains(e), "message {err:?} lacks {e:?}");
-    }
-    assert!(
-        !err.contains("panicked") && !err.contains("stack backtrace"),
-        "{err}"
-    );
-    assert_eq!(
-        d.files(),
-        vec!["case.toml".to_string()],
-        "written for {expect:?}"
-    );
 }
 
 /// A block on a fixed floor, one short dynamic stage.

@@ -25,6 +25,20 @@ fn table(lateral: impl Fn(usize) -> f64) -> String {
 const SUMMARY: &str = r#"{"case": "a.toml", "k0": 0.41, "total_wall_seconds": 3.0,
   "stages": [{"name": "load", "steps": 1000, "wall_seconds": 2.0, "ended_by": "until_strain"}]}"#;
 
+/// `csv` with `header` appended to its header line and a value 0 to every row.
+fn append_column(csv: &str, header: &str) -> String {
+    csv.lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i == 0 {
+                format!("{l}{header}\n")
+            } else {
+                format!("{l},0\n")
+            }
+        })
+        .collect()
+}
+
 /// A synthetic output folder `name` of `d` with stress_strain.csv and summary.json.
 fn folder(d: &Dir, name: &str, csv: &str, summary: &str) {
     std::fs::create_dir_all(d.path().join(name)).unwrap();
@@ -102,18 +116,7 @@ fn missing_files_and_changed_headers_fail_and_are_named() {
     std::fs::remove_file(d.path().join("res/extra.csv")).unwrap();
     // a renamed column and a new one (the wall forces to come)
     let csv = table(|i| i as f64).replacen("stress,lateral_stress", "stress,lateral,wall_force", 1);
-    let csv: String = csv
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i == 0 {
-                format!("{l}\n")
-            } else {
-                format!("{l},0\n")
-            }
-        })
-        .collect();
-    d.write("res/stress_strain.csv", &csv);
+    d.write("res/stress_strain.csv", &append_column(&csv, ""));
     let out = expect(&d.fdem(&["compare", "ref", "res"]), 1);
     assert!(
         out.contains("stress_strain.csv: missing column lateral_stress"),
@@ -148,17 +151,7 @@ fn allow_new_passes_what_a_newer_version_adds_and_nothing_else() {
     let d = Dir::new();
     folder(&d, "ref", &table(|i| i as f64), SUMMARY);
     // a newer fdem: a further column, a stage key and a top-level key, the numbers unchanged
-    let csv: String = table(|i| i as f64)
-        .lines()
-        .enumerate()
-        .map(|(i, l)| {
-            if i == 0 {
-                format!("{l},wall_force\n")
-            } else {
-                format!("{l},0\n")
-            }
-        })
-        .collect();
+    let csv = append_column(&table(|i| i as f64), ",wall_force");
     let newer = SUMMARY
         .replace(
             "\"steps\": 1000,",
